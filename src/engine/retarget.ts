@@ -1,0 +1,105 @@
+// Fitting a blended database pose to the user's body (paper 3.1.4, last step): bone lengths scaled to
+// the user's height, the pose hung under the headset, joint angles limited.
+import { JOINT_COUNT, PARENTS, POSE_FLOATS, J } from './skeleton.ts';
+import type { MotionDatabase } from './dbtypes.ts';
+
+/**
+ * Bone lengths as fractions of standing height (parent → joint, 0 for the root), averaged over every
+ * frame of every subject in the database, each subject divided by its own measured height. Computed once
+ * at load; multiplied by the user's height it gives the user's skeleton in the database's proportions.
+ */
+export function relativeBoneLengths(db: MotionDatabase): Float64Array {
+  const sum = new Float64Array(JOINT_COUNT);
+  let frames = 0;
+  for (const clip of db.meta.clips) {
+    const h = db.meta.subjects[clip.subject]?.height;
+    if (!(h > 0)) continue;
+    for (let f = clip.poseOffset; f < clip.poseOffset + clip.frames; f++) {
+      const o = f * POSE_FLOATS;
+      for (let j = 1; j < JOINT_COUNT; j++) {
+        const p = PARENTS[j];
+        const dx = db.poses[o + 3 * j] - db.poses[o + 3 * p];
+        const dy = db.poses[o + 3 * j + 1] - db.poses[o + 3 * p + 1];
+        const dz = db.poses[o + 3 * j + 2] - db.poses[o + 3 * p + 2];
+        sum[j] += Math.sqrt(dx * dx + dy * dy + dz * dz) / h;
+      }
+      frames++;
+    }
+  }
+  if (frames > 0) for (let j = 0; j < JOINT_COUNT; j++) sum[j] /= frames;
+  return sum;
+}
+
+/** The database's reference height: the frame-weighted mean of its subjects' heights. */
+export function referenceHeight(db: MotionDatabase): number {
+  let sum = 0, n = 0;
+  for (const clip of db.meta.clips) {
+    const h = db.meta.subjects[clip.subject]?.height;
+    if (h > 0) { sum += h * clip.frames; n += clip.frames; }
+  }
+  return n > 0 ? sum / n : 1.7;
+}
+
+/**
+ * Rebuilds `pose` in place so every bone has exactly lengths[j], keeping each bone's direction and the
+ * root where it was. Parents precede children in the joint order, so one forward pass suffices; the
+ * original parent positions are kept in `scratch` (POSE_FLOATS floats) because they are overwritten.
+ * A zero-length source bone points straight down.
+ */
+export function enforceBoneLengths(pose: Float32Array, lengths: ArrayLike<number>, scratch: Float32Array): void {
+  scratch.set(pose.subarray(0, POSE_FLOATS));
+  for (let j = 1; j < JOINT_COUNT; j++) {
+    const p = PARENTS[j];
+    let dx = scratch[3 * j] - scratch[3 * p];
+    let dy = scratch[3 * j + 1] - scratch[3 * p + 1];
+    let dz = scratch[3 * j + 2] - scratch[3 * p + 2];
+    const len = Math.sqrt(dx * dx + dy * dy + dz * dz);
+    if (len > 1e-9) { dx /= len; dy /= len; dz /= len; } else { dx = 0; dy = -1; dz = 0; }
+    const L = lengths[j];
+    pose[3 * j] = pose[3 * p] + dx * L;
+    pose[3 * j + 1] = pose[3 * p + 1] + dy * L;
+    pose[3 * j + 2] = pose[3 * p + 2] + dz * L;
+  }
+}
+
+/** Translates the whole pose so that joint `j` lands on (x, y, z). */
+export function translateJointTo(pose: Float32Array, j: number, x: number, y: number, z: number): void {
+  const dx = x - pose[3 * j], dy = y - pose[3 * j + 1], dz = z - pose[3 * j + 2];
+  for (let i = 0; i < JOINT_COUNT; i++) { pose[3 * i] += dx; pose[3 * i + 1] += dy; pose[3 * i + 2] += dz; }
+}
+
+/**
+ * Keeps the hinge at joint b (between bones a→b and b→c) from folding tighter than minAngle (radians):
+ * c is turned about b, in the plane of the three joints, until the interior angle is minAngle.
+ * Elbows and knees folded flat are the main self-intersection a blend of distant poses can produce.
+ */
+export function limitHingeAngle(pose: Float32Array, a: number, b: number, c: number, minAngle: number): void {
+  const ux = pose[3 * a] - pose[3 * b], uy = pose[3 * a + 1] - pose[3 * b + 1], uz = pose[3 * a + 2] - pose[3 * b + 2];
+  const vx = pose[3 * c] - pose[3 * b], vy = pose[3 * c + 1] - pose[3 * b + 1], vz = pose[3 * c + 2] - pose[3 * b + 2];
+  const lu = Math.sqrt(ux * ux + uy * uy + uz * uz), lv = Math.sqrt(vx * vx + vy * vy + vz * vz);
+  if (lu < 1e-9 || lv < 1e-9) return;
+  const cos = (ux * vx + uy * vy + uz * vz) / (lu * lv);
+  if (cos <= Math.cos(minAngle)) return; // already open enough
+  // Orthonormal basis in the joint plane: e1 along u, e2 the part of v perpendicular to u.
+  const e1x = ux / lu, e1y = uy / lu, e1z = uz / lu;
+  let px = vx / lv - cos * e1x, py = vy / lv - cos * e1y, pz = vz / lv - cos * e1z;
+  let pl = Math.sqrt(px * px + py * py + pz * pz);
+  if (pl < 1e-6) {
+    // Fully folded: pick any direction perpendicular to u.
+    px = -e1y; py = e1x; pz = 0; pl = Math.sqrt(px * px + py * py);
+    if (pl < 1e-6) { px = 0; py = -e1z; pz = e1y; pl = Math.sqrt(py * py + pz * pz); }
+  }
+  px /= pl; py /= pl; pz /= pl;
+  const cm = Math.cos(minAngle), sm = Math.sin(minAngle);
+  pose[3 * c] = pose[3 * b] + lv * (cm * e1x + sm * px);
+  pose[3 * c + 1] = pose[3 * b + 1] + lv * (cm * e1y + sm * py);
+  pose[3 * c + 2] = pose[3 * b + 2] + lv * (cm * e1z + sm * pz);
+}
+
+/** The hinges the engine limits: elbows and knees, [parent, joint, child]. */
+export const HINGES: readonly (readonly [number, number, number])[] = [
+  [J.leftUpperArm, J.leftLowerArm, J.leftHand],
+  [J.rightUpperArm, J.rightLowerArm, J.rightHand],
+  [J.leftUpperLeg, J.leftLowerLeg, J.leftFoot],
+  [J.rightUpperLeg, J.rightLowerLeg, J.rightFoot],
+];

@@ -1,0 +1,229 @@
+// Main-thread side of the engine Worker. The render loop calls post() every XR frame and reads `latest`
+// whenever it draws: it never waits for the Worker (latest pose wins). Buffers circulate in a pool, so
+// after the first few frames nothing is allocated. A Worker that throws, or stops answering, is replaced
+// and given back its database, parameters and body, while the app keeps drawing its IK avatar.
+import { INPUT_FLOATS, type BodyCalibration } from '../engine/types.ts';
+import { POSE_FLOATS } from '../engine/skeleton.ts';
+import type { EngineParams, FromWorker, ToWorker } from './protocol.ts';
+
+export type EngineState = 'idle' | 'loading' | 'ready' | 'error';
+
+export interface EngineStatus {
+  state: EngineState;
+  database: string | null;
+  windows: number;
+  loadMs: number;
+  backend: string;
+  restarts: number;
+  error?: { code: string; message: string };
+}
+
+export interface LatestPose {
+  pose: Float32Array;
+  matchWeight: number;
+  engineMs: number;
+  /** From post() to the pose's arrival on this thread. */
+  latencyMs: number;
+  seq: number;
+}
+
+export class EngineError extends Error {
+  constructor(readonly code: string, message: string) { super(message); this.name = 'EngineError'; }
+}
+
+type Listener = (status: EngineStatus) => void;
+
+interface Pending { url: string; resolve: (v: { name: string; windows: number; loadMs: number }) => void; reject: (e: Error) => void }
+
+/** Most frames one Worker may hold at once; further input waits in one slot, newest first. */
+const MAX_IN_FLIGHT = 2;
+
+export class EngineClient {
+  status: EngineStatus = { state: 'idle', database: null, windows: 0, loadMs: 0, backend: '', restarts: 0 };
+  latest: LatestPose | null = null;
+
+  private worker: Worker | null = null;
+  private readonly createWorker: () => Worker;
+  private readonly stallMs: number;
+  private readonly listeners = { status: new Set<Listener>(), error: new Set<Listener>() };
+  private readonly inputPool: Float64Array[] = [];
+  private readonly posePool: Float32Array[] = [];
+  private readonly waiting = new Float64Array(INPUT_FLOATS);
+  private hasWaiting = false;
+  private inFlight = 0;
+  private seq = 0;
+  private nextId = 1;
+  private readonly pending = new Map<number, Pending>();
+  private params: Partial<EngineParams> = {};
+  private body: BodyCalibration | null = null;
+  private excluded: number | null = null;
+  private url: string | null = null;
+  private lastReplyAt = 0;
+  private oldestUnansweredAt = 0;
+
+  constructor(opts: { createWorker?: () => Worker; stallMs?: number } = {}) {
+    this.createWorker = opts.createWorker ??
+      (() => new Worker(new URL('./engine.worker.ts', import.meta.url), { type: 'module' }));
+    this.stallMs = opts.stallMs ?? 2000;
+    this.spawn();
+  }
+
+  on(event: 'status' | 'error', cb: Listener): () => void {
+    this.listeners[event].add(cb);
+    return () => this.listeners[event].delete(cb);
+  }
+
+  /** Loads (or switches to) a database. Rejects with an EngineError naming what went wrong. */
+  load(url: string): Promise<{ name: string; windows: number; loadMs: number }> {
+    this.url = url;
+    const id = this.nextId++;
+    this.setStatus({ state: 'loading', error: undefined });
+    return new Promise((resolve, reject) => {
+      // An older load still in flight is superseded: its answer is ignored.
+      for (const [oldId, p] of this.pending) { this.pending.delete(oldId); p.reject(new EngineError('superseded', `load of ${p.url} superseded by ${url}`)); }
+      this.pending.set(id, { url, resolve, reject });
+      this.send({ type: 'load', id, url });
+    });
+  }
+
+  setParams(p: Partial<EngineParams>): void {
+    this.params = { ...this.params, ...p };
+    this.send({ type: 'params', params: p });
+  }
+
+  setBody(body: BodyCalibration): void {
+    this.body = { ...body };
+    this.send({ type: 'body', body: this.body });
+  }
+
+  /** Leaves one clip of the database out of the search (a held-out replay), or none. */
+  exclude(clip: number | null): void {
+    this.excluded = clip;
+    this.send({ type: 'exclude', clip });
+  }
+
+  reset(): void { this.send({ type: 'reset' }); }
+
+  /** Hands one input frame to the Worker. Copies it, so the caller may reuse its array at once. */
+  post(input: Float64Array, now = performance.now()): void {
+    if (!this.worker) return;
+    this.checkStall(now);
+    if (this.status.state !== 'ready') return;
+    if (this.inFlight >= MAX_IN_FLIGHT) { this.waiting.set(input); this.hasWaiting = true; return; }
+    this.dispatch(input, now);
+  }
+
+  /** Replaces the Worker now (also used when it crashes or stalls). */
+  restart(reason = 'restart requested'): void {
+    this.worker?.terminate();
+    this.worker = null;
+    this.inFlight = 0;
+    this.hasWaiting = false;
+    this.status.restarts++;
+    this.spawn();
+    if (this.body) this.send({ type: 'body', body: this.body });
+    if (Object.keys(this.params).length) this.send({ type: 'params', params: this.params });
+    if (this.excluded !== null) this.send({ type: 'exclude', clip: this.excluded });
+    const pending = [...this.pending.entries()];
+    if (pending.length) for (const [id, p] of pending) this.send({ type: 'load', id, url: p.url });
+    else if (this.url) { this.setStatus({ state: 'loading' }); this.load(this.url).catch(() => { /* reported via status */ }); }
+    this.emit('status');
+    void reason;
+  }
+
+  terminate(): void { this.worker?.terminate(); this.worker = null; this.setStatus({ state: 'idle' }); }
+
+  /** Test hook: the Worker throws from its handler, as a real crash would. */
+  crashForTest(): void { this.send({ type: 'crash' }); }
+  /** Test hook: kills the Worker without telling anyone, as a hung or killed thread looks. */
+  killForTest(): void { this.worker?.terminate(); }
+
+  private spawn(): void {
+    const w = this.createWorker();
+    this.worker = w;
+    this.lastReplyAt = performance.now();
+    this.oldestUnansweredAt = 0;
+    w.onmessage = (e: MessageEvent<FromWorker>) => { if (this.worker === w) this.receive(e.data); };
+    w.onerror = (e: ErrorEvent) => {
+      if (this.worker !== w) return;
+      e.preventDefault?.();
+      this.fail('worker-crashed', `engine worker crashed: ${e.message || 'unknown error'}`);
+      this.restart('crash');
+    };
+    w.onmessageerror = () => { if (this.worker === w) this.fail('bad-message', 'engine worker sent an unreadable message'); };
+  }
+
+  private dispatch(input: Float64Array, now: number): void {
+    const buf = this.inputPool.pop() ?? new Float64Array(INPUT_FLOATS);
+    buf.set(input);
+    const recycle = this.posePool.pop() ?? null;
+    const msg: ToWorker = { type: 'frame', seq: ++this.seq, sentAt: now, input: buf, recycle };
+    const transfer: Transferable[] = [buf.buffer];
+    if (recycle) transfer.push(recycle.buffer);
+    if (this.inFlight === 0) this.oldestUnansweredAt = now;
+    this.inFlight++;
+    this.worker!.postMessage(msg, transfer);
+  }
+
+  private receive(m: FromWorker): void {
+    const now = performance.now();
+    this.lastReplyAt = now;
+    switch (m.type) {
+      case 'ready': break;
+      case 'loaded': {
+        const p = this.pending.get(m.id);
+        if (!p) return; // superseded
+        this.pending.delete(m.id);
+        this.setStatus({ state: 'ready', database: m.name, windows: m.windows, loadMs: m.loadMs, backend: m.backend, error: undefined });
+        p.resolve({ name: m.name, windows: m.windows, loadMs: m.loadMs });
+        break;
+      }
+      case 'pose': {
+        this.inFlight = Math.max(0, this.inFlight - 1);
+        this.oldestUnansweredAt = this.inFlight > 0 ? now : 0;
+        this.inputPool.push(m.input);
+        if (m.pose.length === POSE_FLOATS) {
+          if (this.latest) this.posePool.push(this.latest.pose);
+          else this.latest = { pose: m.pose, matchWeight: 0, engineMs: 0, latencyMs: 0, seq: 0 };
+          const l = this.latest;
+          l.pose = m.pose; l.matchWeight = m.matchWeight; l.engineMs = m.engineMs;
+          l.latencyMs = now - m.sentAt; l.seq = m.seq;
+        }
+        if (this.hasWaiting && this.status.state === 'ready') { this.hasWaiting = false; this.dispatch(this.waiting, now); }
+        break;
+      }
+      case 'error': {
+        if (m.id !== null) {
+          const p = this.pending.get(m.id);
+          if (p) { this.pending.delete(m.id); p.reject(new EngineError(m.code, m.message)); }
+        }
+        this.fail(m.code, m.message);
+        break;
+      }
+    }
+  }
+
+  /** A Worker that holds frames unanswered for stallMs is dead or hung: replace it. */
+  private checkStall(now: number): void {
+    if (this.inFlight > 0 && this.oldestUnansweredAt > 0 && now - this.oldestUnansweredAt > this.stallMs) {
+      this.fail('worker-stalled', `engine worker did not answer for ${Math.round(now - this.oldestUnansweredAt)} ms`);
+      this.restart('stall');
+    }
+  }
+
+  private fail(code: string, message: string): void {
+    this.setStatus({ state: 'error', error: { code, message } });
+    this.emit('error');
+  }
+
+  private setStatus(s: Partial<EngineStatus>): void {
+    Object.assign(this.status, s);
+    this.emit('status');
+  }
+
+  private emit(event: 'status' | 'error'): void {
+    for (const cb of this.listeners[event]) cb(this.status);
+  }
+
+  private send(m: ToWorker): void { this.worker?.postMessage(m); }
+}

@@ -1,0 +1,43 @@
+// The typed message protocol between the render thread and the engine Worker.
+// Frames go in and poses come out as transferred buffers that travel back and forth in a small pool,
+// so the steady state allocates nothing on either side and never copies a frame.
+import type { BodyCalibration } from '../engine/types.ts';
+
+export interface EngineParams {
+  /** Neighbours per hand (paper: k_l, k_r). */
+  kLeft: number;
+  kRight: number;
+  /** Largest normalised feature distance a match may have (Infinity: none). */
+  threshold: number;
+  /** 0 = the one-to-one IK avatar, 1 = full CoolMoves. */
+  strength: number;
+  /** The paper's ablation switches. */
+  align: boolean;
+  smooth: boolean;
+  /** How far the wrists are pulled onto the tracked hands after blending, 0…1. */
+  handPull: number;
+  /** Search backend name (see engine/search); '' keeps the default. */
+  backend: string;
+}
+
+export type ToWorker =
+  | { type: 'load'; id: number; url: string }
+  | { type: 'params'; params: Partial<EngineParams> }
+  | { type: 'body'; body: BodyCalibration }
+  | { type: 'exclude'; clip: number | null }
+  | { type: 'reset' }
+  /** `input` is a transferred Float64Array(INPUT_FLOATS); `recycle` returns an old pose buffer. */
+  | { type: 'frame'; seq: number; sentAt: number; input: Float64Array; recycle: Float32Array | null }
+  /** Test hook: makes the worker throw from its message handler, as a crash would. */
+  | { type: 'crash' };
+
+export type FromWorker =
+  | { type: 'ready' }
+  | { type: 'loaded'; id: number; name: string; windows: number; loadMs: number; buildMs: number; backend: string }
+  /** `pose` holds POSE_FLOATS joint positions; `input` is the frame's buffer, handed back for reuse. */
+  | { type: 'pose'; seq: number; sentAt: number; pose: Float32Array; input: Float64Array; matchWeight: number; engineMs: number }
+  | { type: 'error'; id: number | null; code: string; message: string };
+
+export const DEFAULT_PARAMS: EngineParams = {
+  kLeft: 8, kRight: 8, threshold: Infinity, strength: 1, align: true, smooth: true, handPull: 1, backend: '',
+};
