@@ -363,9 +363,12 @@ export class LiveFeaturiser {
       const alpha = (t - time[a]) / (time[b] - time[a]);
       lerp3(L.rel, a, b, alpha, L.pos64, i);
       lerp3(R.rel, a, b, alpha, R.pos64, i);
-      // A sample is tracked when every frame that contributes to it (non-zero weight) was tracked.
-      trackedL = trackedL && (alpha >= 1 || L.tracked[a] === 1) && (alpha <= 0 || L.tracked[b] === 1);
-      trackedR = trackedR && (alpha >= 1 || R.tracked[a] === 1) && (alpha <= 0 || R.tracked[b] === 1);
+      // A sample is tracked when every frame that contributes to it was tracked. Weights within 1e-6 of
+      // 0 count as none, so a 90 Hz input whose frames coincide with the samples up to rounding only
+      // depends on the frames it lands on.
+      const usesA = alpha < 1 - 1e-6, usesB = alpha > 1e-6;
+      trackedL = trackedL && (!usesA || L.tracked[a] === 1) && (!usesB || L.tracked[b] === 1);
+      trackedR = trackedR && (!usesA || R.tracked[a] === 1) && (!usesB || R.tracked[b] === 1);
     }
     const yaw = this.yaw[newest];
     // Indexed loops, not for-of: no iterator objects in the per-frame path.
