@@ -1,0 +1,181 @@
+// `npm run bench`: the engine's speed and memory on every shipped database, as a table (and --json FILE).
+// Every figure that has a target is measured against a baseline in the same run (exact brute force for
+// the search), so a slower or busier machine moves both sides together. No test depends on these times.
+import { readFileSync, writeFileSync, mkdirSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { PerformanceObserver } from 'node:perf_hooks';
+import { readMotionDatabase } from '../src/engine/motiondb.ts';
+import type { MotionDatabase } from '../src/engine/dbtypes.ts';
+import { createEngine } from '../src/engine/session.ts';
+import { STAGES } from '../src/engine/accentuate.ts';
+import { POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { DEFAULT_BACKEND, subsetFeatures } from '../src/engine/search/build.ts';
+import { benchSearch } from './search.ts';
+import { benchIk } from './ik.ts';
+import { pingPongFrame as clipReplayFrame, longestClip } from '../src/engine/replay.ts';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
+
+interface Args { json: string | null; frames: number; db: string | null; k: number }
+function parseArgs(argv: string[]): Args {
+  const a: Args = { json: null, frames: 10000, db: null, k: 8 };
+  for (let i = 0; i < argv.length; i++) {
+    const v = argv[i];
+    if (v === '--json') a.json = argv[++i];
+    else if (v === '--frames') a.frames = Number(argv[++i]);
+    else if (v === '--db') a.db = argv[++i];
+    else if (v === '--k') a.k = Number(argv[++i]);
+    else if (v === '--help' || v === '-h') {
+      console.log('usage: npm run bench -- [--json FILE] [--frames N] [--db NAME] [--k K]');
+      process.exit(0);
+    } else { console.error(`unknown argument ${v}`); process.exit(2); }
+  }
+  return a;
+}
+
+function quantile(sorted: Float64Array, q: number): number {
+  if (sorted.length === 0) return NaN;
+  return sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
+}
+function stats(samples: Float64Array): { medianMs: number; p99Ms: number; meanMs: number } {
+  const s = Float64Array.from(samples).sort();
+  let sum = 0; for (const v of s) sum += v;
+  return { medianMs: quantile(s, 0.5), p99Ms: quantile(s, 0.99), meanMs: sum / s.length };
+}
+
+/** Counts garbage collections (any kind) while `fn` runs: zero means nothing worth collecting was allocated. */
+async function countGcs(fn: () => void): Promise<{ gcs: number; heapGrowthBytes: number }> {
+  const gc = (globalThis as { gc?: () => void }).gc;
+  let gcs = 0;
+  const obs = new PerformanceObserver((list) => { gcs += list.getEntries().length; });
+  obs.observe({ entryTypes: ['gc'] });
+  gc?.();
+  const before = process.memoryUsage().heapUsed;
+  fn();
+  const after = process.memoryUsage().heapUsed;
+  await new Promise((r) => setTimeout(r, 50)); // let the observer deliver
+  obs.disconnect();
+  return { gcs, heapGrowthBytes: after - before };
+}
+
+async function benchDatabase(name: string, file: string, args: Args) {
+  const bytes = readFileSync(file);
+  const t0 = performance.now();
+  const db: MotionDatabase = readMotionDatabase(bytes);
+  const readMs = performance.now() - t0;
+  const t1 = performance.now();
+  const engine = createEngine(db, { params: { kLeft: args.k, kRight: args.k } });
+  const buildMs = performance.now() - t1;
+  const loadMs = readMs + buildMs;
+
+  // The user: the database's longest clip replayed with that clip left out of the search.
+  const clip = longestClip(db);
+  engine.excludeClip(clip);
+  engine.setBody({ height: db.meta.subjects[db.meta.clips[clip].subject]?.height ?? 1.7, armSpan: 0 });
+  const input = new Float64Array(24);
+  const out = new Float32Array(POSE_FLOATS);
+  const acc = engine.accentuator;
+
+  // Warm up the JIT, then time every frame and every stage.
+  for (let f = 0; f < 500; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); }
+  const n = args.frames;
+  const frameMs = new Float64Array(n);
+  const stageMs = STAGES.map(() => new Float64Array(n));
+  acc.profile = true;
+  for (let f = 0; f < n; f++) {
+    clipReplayFrame(db, clip, f + 500, input);
+    const s = performance.now();
+    engine.solve(input, out);
+    frameMs[f] = performance.now() - s;
+    for (let i = 0; i < STAGES.length; i++) stageMs[i][f] = acc.timings[i];
+  }
+  acc.profile = false;
+  // Without the profiler's clock reads: whole frames only, batched so the timer's resolution doesn't matter.
+  const batch = 100, batches = Math.floor(n / batch);
+  const batchMs = new Float64Array(batches);
+  for (let b = 0; b < batches; b++) {
+    const s = performance.now();
+    for (let i = 0; i < batch; i++) { clipReplayFrame(db, clip, b * batch + i, input); engine.solve(input, out); }
+    batchMs[b] = (performance.now() - s) / batch;
+  }
+  const alloc = await countGcs(() => {
+    for (let f = 0; f < n; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); }
+  });
+
+  // Search backends side by side on this database's real queries: the held-out clip's own windows.
+  const keep = new Uint8Array(db.windows);
+  for (let w = 0; w < db.windows; w++) keep[w] = db.windowClip[w] === clip ? 0 : 1;
+  const queryRows: number[] = [];
+  for (let w = 0; w < db.windows; w++) if (!keep[w]) queryRows.push(w);
+  const maxQ = 400, step = Math.max(1, Math.floor(queryRows.length / maxQ));
+  const picked = queryRows.filter((_, i) => i % step === 0).slice(0, maxQ);
+  const dims = db.left.dims;
+  const queries = new Float32Array(picked.length * dims);
+  picked.forEach((w, i) => queries.set(db.left.features.subarray(w * dims, (w + 1) * dims), i * dims));
+  const { features: searchable } = subsetFeatures(db.left, keep);
+  const search = benchSearch(searchable, queries, args.k);
+  const def = search.find((r) => r.backend === (engine.backend || DEFAULT_BACKEND)) ?? search[0];
+  const brute = search.find((r) => r.backend === 'brute')!;
+
+  return {
+    name, windows: db.windows, frames: db.frames, clips: db.meta.clips.length,
+    heldOutClip: db.meta.clips[clip].name, k: args.k, backend: engine.backend,
+    loadMs, readMs, buildMs,
+    frame: { ...stats(frameMs), batchedMeanMs: stats(batchMs).medianMs },
+    stages: Object.fromEntries(STAGES.map((s, i) => [s, stats(stageMs[i])])),
+    alloc: { frames: n, gcs: alloc.gcs, heapGrowthBytes: alloc.heapGrowthBytes, bytesPerFrame: Math.max(0, alloc.heapGrowthBytes) / n },
+    search: {
+      backend: def.backend, medianMs: def.medianUs / 1000, p99Ms: def.p99Us / 1000,
+      bruteMedianMs: brute.medianUs / 1000, speedupVsBrute: def.speedupVsBrute, recall: def.recall,
+      queries: picked.length, backends: search,
+    },
+  };
+}
+
+async function main() {
+  const args = parseArgs(process.argv.slice(2));
+  const dir = join(root, 'public', 'motiondb');
+  const index = JSON.parse(readFileSync(join(dir, 'index.json'), 'utf8')) as { databases: { name: string; file: string }[] };
+  const list = index.databases.filter((d) => !args.db || d.name === args.db);
+  if (list.length === 0) { console.error(`no database ${args.db} in ${dir}/index.json`); process.exit(2); }
+  console.log(`CoolMoves XR benchmark — Node ${process.version}, ${args.frames} frames per database, k = ${args.k}`);
+  if (!(globalThis as { gc?: unknown }).gc) console.log('(run with --expose-gc for exact allocation figures; npm run bench does)');
+  const results = [];
+  for (const d of list) {
+    const r = await benchDatabase(d.name, join(dir, d.file), args);
+    results.push(r);
+    console.log(
+      `${r.name.padEnd(20)} ${String(r.windows).padStart(6)} win  frame median ${r.frame.medianMs.toFixed(3)} ms p99 ${r.frame.p99Ms.toFixed(3)} ms` +
+      `  search ${r.search.backend} ${r.search.medianMs.toFixed(3)} ms (brute ${r.search.bruteMedianMs.toFixed(3)} ms, ${r.search.speedupVsBrute.toFixed(1)}×, recall ${r.search.recall.toFixed(3)})` +
+      `  load ${r.loadMs.toFixed(0)} ms  GCs ${r.alloc.gcs}`);
+  }
+  const ik = benchIk();
+  const largest = results.reduce((a, b) => (b.windows > a.windows ? b : a));
+  console.log('\nLargest database:', largest.name);
+  console.log('stage            median ms   p99 ms');
+  for (const [s, v] of Object.entries(largest.stages)) console.log(`${s.padEnd(16)} ${v.medianMs.toFixed(4).padStart(9)} ${v.p99Ms.toFixed(4).padStart(8)}`);
+  console.log(`${'whole frame'.padEnd(16)} ${largest.frame.medianMs.toFixed(4).padStart(9)} ${largest.frame.p99Ms.toFixed(4).padStart(8)}   (batched mean ${largest.frame.batchedMeanMs.toFixed(4)} ms)`);
+  console.log(`${'IK solve'.padEnd(16)} ${(ik.medianUs / 1000).toFixed(4).padStart(9)} ${(ik.p99Us / 1000).toFixed(4).padStart(8)}`);
+  console.log('\nsearch backends on', largest.name, `(k = ${args.k}, ${largest.search.queries} held-out queries)`);
+  console.log('backend            build ms  median µs   p99 µs  recall  vs brute');
+  for (const b of largest.search.backends) {
+    console.log(`${b.backend.padEnd(18)} ${b.buildMs.toFixed(1).padStart(8)} ${b.medianUs.toFixed(1).padStart(10)} ${b.p99Us.toFixed(1).padStart(8)} ${b.recall.toFixed(3).padStart(7)} ${b.speedupVsBrute.toFixed(2).padStart(8)}×`);
+  }
+  const targets = [
+    ['frame median ≤ 0.25 ms', largest.frame.medianMs <= 0.25, `${largest.frame.medianMs.toFixed(3)} ms`],
+    ['frame p99 ≤ 1 ms', largest.frame.p99Ms <= 1, `${largest.frame.p99Ms.toFixed(3)} ms`],
+    ['default search ≥ 5× brute at recall ≥ 0.95', largest.search.speedupVsBrute >= 5 && largest.search.recall >= 0.95, `${largest.search.speedupVsBrute.toFixed(1)}×, recall ${largest.search.recall.toFixed(3)}`],
+    ['no allocation per frame (no GC in 10k frames)', largest.alloc.gcs === 0, `${largest.alloc.gcs} GCs, heap ${(largest.alloc.heapGrowthBytes / 1024).toFixed(1)} KiB`],
+    ['load + index build ≤ 300 ms', largest.loadMs <= 300, `${largest.loadMs.toFixed(0)} ms`],
+  ] as const;
+  console.log('\ntargets (largest database)');
+  for (const [t, ok, v] of targets) console.log(`  ${ok ? 'met ' : 'MISS'}  ${t}: ${v}`);
+  if (args.json) {
+    mkdirSync(dirname(resolve(args.json)), { recursive: true });
+    writeFileSync(args.json, JSON.stringify({ node: process.version, frames: args.frames, k: args.k, databases: results, ik, largest: largest.name, targets: targets.map(([t, ok, v]) => ({ target: t, met: ok, value: v })) }, null, 2) + '\n');
+    console.log(`\nwrote ${args.json}`);
+  }
+}
+
+main().catch((e) => { console.error(e); process.exit(1); });

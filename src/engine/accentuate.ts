@@ -1,0 +1,322 @@
+// The per-frame CoolMoves pipeline (paper 3.1.3–3.1.5): live featurisation → per-hand k-NN → yaw
+// alignment → inverse-distance blending → match-weighted moving average → the user's body under the
+// headset, with the IK baseline as the one-to-one end of the strength dial and as the fallback when
+// nothing in the database is close. Pure TypeScript over typed arrays; allocation-free per frame.
+import type { MotionDatabase } from './dbtypes.ts';
+import { windowPoseRow } from './dbtypes.ts';
+import {
+  IN_HEAD_POS, IN_LEFT_POS, IN_RIGHT_POS, IN_TIME, IN_LEFT_TRACKED, IN_RIGHT_TRACKED,
+  DEFAULT_BODY, type BodyCalibration, type PoseSolver,
+} from './types.ts';
+import { J, JOINT_COUNT, LEFT_ARM, RIGHT_ARM, POSE_FLOATS } from './skeleton.ts';
+import type { KnnIndex, SearchBackend } from './search/index-types.ts';
+import { alignmentWeights, kovarYaw, rotateYaw } from './align.ts';
+import { blendPoses, inverseDistanceWeights } from './blend.ts';
+import { ewmaStep, matchWeight } from './smooth.ts';
+import {
+  enforceBoneLengths, HINGES, limitHingeAngle, referenceHeight, relativeBoneLengths, translateJointTo,
+} from './retarget.ts';
+import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
+import { solveTwoBone } from './ik/two-bone.ts';
+
+export interface AccentParams {
+  kLeft: number;
+  kRight: number;
+  /** Largest normalised full-feature distance a match may have; Infinity disables the threshold. */
+  threshold: number;
+  /** 0 = the IK avatar, 1 = full CoolMoves. */
+  strength: number;
+  align: boolean;
+  smooth: boolean;
+  /** Use Kovar's centred (rigid-transform) form, as the paper's equation; false turns about the head. */
+  alignCentred: boolean;
+  /** Match distance at which the smoothing weight has fallen to 1/e. */
+  smoothScale: number;
+  /** The smoothing weight never drops below this (per 90 Hz step), so the pose can't freeze. */
+  smoothMin: number;
+  /** 0…1: how far the wrists are pulled from the blended pose onto the tracked hands. */
+  handPull: number;
+  /** Seconds for the move to (and back from) the IK pose when no match is within the threshold. */
+  fallbackSeconds: number;
+  /** Elbows and knees never fold tighter than this (degrees). */
+  minHingeDegrees: number;
+}
+
+export const DEFAULT_ACCENT_PARAMS: AccentParams = {
+  kLeft: 8, kRight: 8, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false,
+  smoothScale: 2, smoothMin: 0.15, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15,
+};
+
+/** A frame's profile, in ms, when `profile` is on: featurise, search, align + blend, the rest. */
+export const STAGES = ['featurise', 'search', 'alignBlend', 'finish'] as const;
+
+export interface AccentuatorOptions {
+  /** The one-to-one solver: the strength dial's other end and the fallback. */
+  ik: PoseSolver;
+  /** Builds one hand's index over a database's features (engine/search/build.ts). */
+  buildIndex: (backend: SearchBackend | undefined, features: MotionDatabase['left'], keep: Uint8Array | null) => KnnIndex;
+  backend?: SearchBackend;
+  params?: Partial<AccentParams>;
+}
+
+const MAX_K = 64;
+const HAND_POS = 27; // 9 samples × xyz
+/** A head that moves further than this between two frames has teleported: the history is meaningless. */
+const TELEPORT_METRES = 1;
+
+export class Accentuator implements PoseSolver {
+  readonly db: MotionDatabase;
+  params: AccentParams;
+  /** The frame's global match weight (the smoothing weight before frame-rate conversion), 0 when none. */
+  matchWeight = 0;
+  /** How far the output has gone over to the IK pose because nothing matched (0…1). */
+  fallback = 0;
+  /** Matches used by the last frame, per hand. */
+  readonly matches = new Int32Array(2);
+  profile = false;
+  readonly timings = new Float64Array(STAGES.length);
+
+  private readonly opts: AccentuatorOptions;
+  private backendName: SearchBackend | undefined;
+  private indexL!: KnnIndex;
+  private indexR!: KnnIndex;
+  private readonly featuriser: LiveFeaturiser;
+  private body: BodyCalibration = { ...DEFAULT_BODY };
+  private readonly refHeight: number;
+  private readonly relLengths: Float64Array;
+  private readonly lengths = new Float64Array(JOINT_COUNT);
+  /** Raw head-relative positions of both hands for every window (N × 54), for the alignment. */
+  private readonly windowHands: Float32Array;
+
+  // Per-frame scratch, preallocated.
+  private readonly raw = new Float32Array(81);
+  private readonly norm = new Float32Array(81);
+  private readonly query = new Float32Array(54);
+  private readonly rows = [new Int32Array(MAX_K), new Int32Array(MAX_K)];
+  private readonly dist = [new Float32Array(MAX_K), new Float32Array(MAX_K)];
+  private readonly weights = [new Float64Array(MAX_K), new Float64Array(MAX_K)];
+  private readonly candidates = [new Float32Array(MAX_K * POSE_FLOATS), new Float32Array(MAX_K * POSE_FLOATS)];
+  private readonly c = alignmentWeights(9);
+  private readonly blended = new Float32Array(POSE_FLOATS);
+  private readonly smoothed = new Float32Array(POSE_FLOATS);
+  private readonly ikPose = new Float32Array(POSE_FLOATS);
+  private readonly scratch = new Float32Array(POSE_FLOATS);
+  private readonly lastGood = new Float32Array(POSE_FLOATS);
+  private hasSmoothed = false;
+  private hasLastGood = false;
+  private lastTime = NaN;
+  private readonly lastHead = new Float64Array(3);
+
+  constructor(db: MotionDatabase, opts: AccentuatorOptions) {
+    this.db = db;
+    this.opts = opts;
+    this.params = { ...DEFAULT_ACCENT_PARAMS, ...opts.params };
+    this.featuriser = new LiveFeaturiser({ sampleRate: db.meta.sampleRate, windowSize: db.meta.windowSize, featureFrame: db.meta.featureFrame });
+    this.refHeight = referenceHeight(db);
+    this.relLengths = relativeBoneLengths(db);
+    this.windowHands = denormalisedHandPositions(db);
+    this.backendName = opts.backend;
+    this.rebuild(null);
+    this.setBody(DEFAULT_BODY);
+  }
+
+  /** Rebuilds both indexes, keeping only the windows `keep` marks (null: all). */
+  rebuild(keep: Uint8Array | null, backend: SearchBackend | undefined = this.backendName): void {
+    this.backendName = backend;
+    this.indexL = this.opts.buildIndex(backend, this.db.left, keep);
+    this.indexR = this.opts.buildIndex(backend, this.db.right, keep);
+  }
+
+  get backend(): string { return this.indexL.backend; }
+
+  setParams(p: Partial<AccentParams>): void {
+    this.params = { ...this.params, ...p };
+    this.params.kLeft = clampInt(this.params.kLeft, 1, MAX_K);
+    this.params.kRight = clampInt(this.params.kRight, 1, MAX_K);
+    this.params.strength = clamp01(this.params.strength);
+    this.params.handPull = clamp01(this.params.handPull);
+  }
+
+  setBody(body: BodyCalibration): void {
+    const h = Number.isFinite(body.height) && body.height > 0.5 && body.height < 2.6 ? body.height : DEFAULT_BODY.height;
+    this.body = { height: h, armSpan: body.armSpan };
+    for (let j = 0; j < JOINT_COUNT; j++) this.lengths[j] = this.relLengths[j] * h;
+    this.opts.ik.setBody(this.body);
+  }
+
+  reset(): void {
+    this.featuriser.reset();
+    this.opts.ik.reset();
+    this.hasSmoothed = false;
+    this.hasLastGood = false;
+    this.fallback = 0;
+    this.lastTime = NaN;
+  }
+
+  solve(input: Float64Array, out: Float32Array): void {
+    const P = this.params;
+    const prof = this.profile;
+    let t0 = prof ? performance.now() : 0;
+
+    // A teleported head (or the first frame) starts the history afresh.
+    const hx = input[IN_HEAD_POS], hy = input[IN_HEAD_POS + 1], hz = input[IN_HEAD_POS + 2];
+    const headOk = Number.isFinite(hx) && Number.isFinite(hy) && Number.isFinite(hz) && Math.abs(hx) + Math.abs(hy) + Math.abs(hz) < 1e4;
+    if (headOk) {
+      const dx = hx - this.lastHead[0], dy = hy - this.lastHead[1], dz = hz - this.lastHead[2];
+      if (this.hasLastGood && dx * dx + dy * dy + dz * dz > TELEPORT_METRES * TELEPORT_METRES) {
+        this.featuriser.reset();
+        this.hasSmoothed = false;
+      }
+      this.lastHead[0] = hx; this.lastHead[1] = hy; this.lastHead[2] = hz;
+    }
+    const time = input[IN_TIME];
+    let dt = Number.isFinite(time) && Number.isFinite(this.lastTime) ? time - this.lastTime : 1 / 90;
+    if (!(dt > 0)) dt = 1 / 90;
+    if (dt > 1) dt = 1;
+    if (Number.isFinite(time)) this.lastTime = time;
+
+    const live = this.featuriser.update(input);
+    this.opts.ik.solve(input, this.ikPose);
+    // The query is expressed at the database's scale: a taller user's hands sweep further.
+    const toDb = this.refHeight / this.body.height;
+    for (let h = 0; h < 2; h++) {
+      const src = (h === 0 ? live.left : live.right).positions;
+      for (let i = 0; i < HAND_POS; i++) this.query[h * HAND_POS + i] = src[i] * toDb;
+    }
+    if (prof) { const t = performance.now(); this.timings[0] = t - t0; t0 = t; }
+
+    // Per-hand k-NN on the full normalised feature, each hand independently (paper 3.1.3).
+    let distSum = 0, distCount = 0;
+    for (let h = 0; h < 2; h++) {
+      this.matches[h] = 0;
+      const win: HandWindow = h === 0 ? live.left : live.right;
+      if (!live.ready || !win.tracked) continue;
+      const k = h === 0 ? P.kLeft : P.kRight;
+      const hand = h === 0 ? this.db.left : this.db.right;
+      const raw = this.raw;
+      for (let i = 0; i < 81; i++) raw[i] = win.raw[i] * toDb;
+      normaliseFeature(raw, hand.offset, hand.scale, this.norm);
+      const index = h === 0 ? this.indexL : this.indexR;
+      const n = index.query(this.norm, k, P.threshold, this.rows[h], this.dist[h]);
+      this.matches[h] = n;
+      for (let m = 0; m < n; m++) distSum += this.dist[h][m];
+      distCount += n;
+    }
+    if (prof) { const t = performance.now(); this.timings[1] = t - t0; t0 = t; }
+
+    // Align every matched pose about the head's vertical axis and blend.
+    const nl = this.matches[0], nr = this.matches[1];
+    const userYaw = Number.isFinite(live.yaw) ? live.yaw : 0;
+    const yawFrame = this.db.meta.featureFrame === 'headYaw';
+    for (let h = 0; h < 2; h++) {
+      const n = this.matches[h];
+      inverseDistanceWeights(this.dist[h], n, this.weights[h]);
+      for (let m = 0; m < n; m++) {
+        const w = this.rows[h][m];
+        let theta = P.align ? kovarYaw(this.query, 0, this.windowHands, w * 54, 18, this.c, P.alignCentred) : 0;
+        if (yawFrame) {
+          // Features live in each head's yaw frame: undo the database head's yaw, apply the user's.
+          const row = windowPoseRow(this.db, w) * 7 + 3;
+          const hd = this.db.head;
+          const dbYaw = yawOfQuat(hd[row], hd[row + 1], hd[row + 2], hd[row + 3]);
+          theta += userYaw - (Number.isFinite(dbYaw) ? dbYaw : 0);
+        }
+        rotateYaw(this.db.poses, windowPoseRow(this.db, w) * POSE_FLOATS, this.candidates[h], m * POSE_FLOATS, JOINT_COUNT, theta);
+      }
+    }
+    const have = nl + nr > 0;
+    if (have) {
+      blendPoses(this.candidates[0], this.weights[0], nl, this.candidates[1], this.weights[1], nr, this.blended);
+      const meanDist = distSum / distCount;
+      const w = matchWeight(meanDist, P.smoothScale, P.smoothMin, 1);
+      this.matchWeight = w;
+      if (!this.hasSmoothed || !P.smooth) { this.smoothed.set(this.blended); this.hasSmoothed = true; }
+      else ewmaStep(this.smoothed, this.blended, matchWeight(meanDist, P.smoothScale, P.smoothMin, dt * 90));
+    } else {
+      this.matchWeight = 0;
+    }
+    if (prof) { const t = performance.now(); this.timings[2] = t - t0; t0 = t; }
+
+    // Nothing close in the database: glide over to the IK pose, and back when matches return.
+    const target = have ? 0 : 1;
+    this.fallback += (target - this.fallback) * (1 - Math.exp(-dt / Math.max(P.fallbackSeconds, 1e-3)));
+    if (!this.hasSmoothed) this.fallback = 1;
+    const s = P.strength * (1 - this.fallback);
+
+    // The user's body: database pose scaled to the user's height, bones exact, hung under the head.
+    if (this.hasSmoothed && s > 0) {
+      const toUser = this.body.height / this.refHeight;
+      for (let i = 0; i < POSE_FLOATS; i++) out[i] = this.smoothed[i] * toUser;
+      enforceBoneLengths(out, this.lengths, this.scratch);
+      translateJointTo(out, J.head, this.ikPose[3 * J.head], this.ikPose[3 * J.head + 1], this.ikPose[3 * J.head + 2]);
+      // An arm whose hand has no window of its own (untracked) comes from the IK solver, hung on our chest.
+      if (nl === 0 && nr > 0) this.graftArm(out, LEFT_ARM);
+      if (nr === 0 && nl > 0) this.graftArm(out, RIGHT_ARM);
+      if (s < 1) {
+        for (let i = 0; i < POSE_FLOATS; i++) out[i] = this.ikPose[i] + s * (out[i] - this.ikPose[i]);
+        enforceBoneLengths(out, this.lengths, this.scratch);
+        translateJointTo(out, J.head, this.ikPose[3 * J.head], this.ikPose[3 * J.head + 1], this.ikPose[3 * J.head + 2]);
+      }
+      this.pullHands(out, input);
+      const minHinge = P.minHingeDegrees * Math.PI / 180;
+      for (const [a, b, c] of HINGES) limitHingeAngle(out, a, b, c, minHinge);
+    } else {
+      out.set(this.ikPose);
+    }
+
+    // Whatever went wrong upstream, never hand a NaN to the renderer.
+    if (!allFinite(out)) {
+      if (allFinite(this.ikPose)) out.set(this.ikPose);
+      else if (this.hasLastGood) out.set(this.lastGood);
+      else out.fill(0);
+    } else { this.lastGood.set(out); this.hasLastGood = true; }
+    if (prof) this.timings[3] = performance.now() - t0;
+  }
+
+  /** Moves the wrists (part of the way, handPull) onto the tracked hands and re-solves each arm. */
+  private pullHands(pose: Float32Array, input: Float64Array): void {
+    const pull = this.params.handPull;
+    if (pull <= 0) return;
+    const arms = [
+      [J.leftUpperArm, J.leftLowerArm, J.leftHand, IN_LEFT_POS, IN_LEFT_TRACKED],
+      [J.rightUpperArm, J.rightLowerArm, J.rightHand, IN_RIGHT_POS, IN_RIGHT_TRACKED],
+    ] as const;
+    for (const [a, b, c, pos, tracked] of arms) {
+      // An untracked hand's target is the IK pose's relaxed hand, not the stale controller.
+      const fromIk = input[tracked] === 0;
+      const src = fromIk ? this.ikPose : null;
+      const tx = src ? src[3 * c] : input[pos], ty = src ? src[3 * c + 1] : input[pos + 1], tz = src ? src[3 * c + 2] : input[pos + 2];
+      if (!Number.isFinite(tx) || !Number.isFinite(ty) || !Number.isFinite(tz)) continue;
+      const gx = pose[3 * c] + pull * (tx - pose[3 * c]);
+      const gy = pose[3 * c + 1] + pull * (ty - pose[3 * c + 1]);
+      const gz = pose[3 * c + 2] + pull * (tz - pose[3 * c + 2]);
+      // The blended elbow is the bend hint: the style of the arm survives the pull.
+      solveTwoBone(pose, a, b, c, gx, gy, gz, pose[3 * b], pose[3 * b + 1], pose[3 * b + 2], this.lengths[b], this.lengths[c]);
+    }
+  }
+
+  private graftArm(pose: Float32Array, arm: readonly number[]): void {
+    const ch = 3 * J.chest;
+    for (const j of arm) for (let a = 0; a < 3; a++) pose[3 * j + a] = this.ikPose[3 * j + a] - this.ikPose[ch + a] + pose[ch + a];
+  }
+}
+
+/** Head-relative hand positions (dims 0–26 of each hand's feature) of every window, de-normalised. */
+function denormalisedHandPositions(db: MotionDatabase): Float32Array {
+  const n = db.windows, d = db.left.dims;
+  const out = new Float32Array(n * 54);
+  for (let w = 0; w < n; w++) {
+    for (let h = 0; h < 2; h++) {
+      const f = h === 0 ? db.left : db.right;
+      for (let i = 0; i < HAND_POS; i++) out[w * 54 + h * HAND_POS + i] = f.features[w * d + i] * f.scale[i] + f.offset[i];
+    }
+  }
+  return out;
+}
+
+function allFinite(a: Float32Array): boolean {
+  for (let i = 0; i < a.length; i++) if (!Number.isFinite(a[i])) return false;
+  return true;
+}
+const clamp01 = (x: number) => (x > 0 ? (x < 1 ? x : 1) : 0);
+const clampInt = (x: number, lo: number, hi: number) => (Number.isFinite(x) ? Math.min(hi, Math.max(lo, Math.round(x))) : lo);

@@ -1,0 +1,84 @@
+// One engine as every host uses it — the Worker, the page, the benchmark and the evaluation: a database,
+// its two search indexes, the accentuation pipeline and the IK baseline it blends with and falls back to.
+import type { MotionDatabase } from './dbtypes.ts';
+import type { BodyCalibration, PoseSolver } from './types.ts';
+import type { SearchBackend } from './search/index-types.ts';
+import { buildIndex, DEFAULT_BACKEND, subsetFeatures } from './search/build.ts';
+import { Accentuator, type AccentParams } from './accentuate.ts';
+import { IkSolver } from './ik/index.ts';
+
+export type SessionParams = Partial<AccentParams> & { backend?: string };
+
+export interface EngineSession extends PoseSolver {
+  readonly db: MotionDatabase;
+  readonly accentuator: Accentuator;
+  /** The search backend in use. */
+  readonly backend: string;
+  /** Time the last index build took, ms. */
+  readonly buildMs: number;
+  /** The last frame's global match weight. */
+  readonly matchWeight: number;
+  setParams(p: SessionParams): void;
+  /** Leaves one clip's windows (and their augmented copies) out of the search, or none. */
+  excludeClip(clip: number | null): void;
+  /** Keeps only the windows `keep` marks (null: all): leave-one-trial-out and leave-one-subject-out folds. */
+  keepWindows(keep: Uint8Array | null): void;
+}
+
+export const SEARCH_BACKENDS: readonly SearchBackend[] = [
+  'brute', 'brute-abandon', 'kdtree-js', 'kdtree-js-pca', 'pca-scan', 'flat-kdtree', 'mnemonist-kdtree',
+];
+
+function isBackend(name: string | undefined): name is SearchBackend {
+  return !!name && (SEARCH_BACKENDS as readonly string[]).includes(name);
+}
+
+/** Builds one hand's index over the windows `keep` marks, reporting original window ids. */
+function indexFor(backend: SearchBackend | undefined, features: MotionDatabase['left'], keep: Uint8Array | null) {
+  const b = backend ?? DEFAULT_BACKEND;
+  if (!keep) return buildIndex(b, features);
+  const { features: sub, rowMap } = subsetFeatures(features, keep);
+  return buildIndex(b, sub, { rowMap });
+}
+
+export function createEngine(db: MotionDatabase, opts: { params?: SessionParams; backend?: string; ik?: PoseSolver } = {}): EngineSession {
+  const ik = opts.ik ?? new IkSolver();
+  let backend: SearchBackend | undefined = isBackend(opts.backend) ? opts.backend : isBackend(opts.params?.backend) ? opts.params.backend as SearchBackend : undefined;
+  let keep: Uint8Array | null = null;
+  let buildMs = 0;
+  const t0 = performance.now();
+  const acc = new Accentuator(db, { ik, backend, params: opts.params, buildIndex: indexFor });
+  buildMs = performance.now() - t0;
+
+  const rebuild = () => {
+    const t = performance.now();
+    acc.rebuild(keep, backend);
+    buildMs = performance.now() - t;
+  };
+
+  return {
+    db,
+    accentuator: acc,
+    get backend() { return acc.backend; },
+    get buildMs() { return buildMs; },
+    get matchWeight() { return acc.matchWeight; },
+    reset: () => acc.reset(),
+    setBody: (b: BodyCalibration) => acc.setBody(b),
+    solve: (input, out) => acc.solve(input, out),
+    setParams(p: SessionParams) {
+      const { backend: b, ...rest } = p;
+      acc.setParams(rest);
+      if (b !== undefined) {
+        const next = isBackend(b) ? b : undefined;
+        if (next !== backend) { backend = next; rebuild(); }
+      }
+    },
+    excludeClip(clip: number | null) {
+      if (clip === null) keep = null;
+      else { keep = new Uint8Array(db.windows); for (let w = 0; w < db.windows; w++) keep[w] = db.windowClip[w] === clip ? 0 : 1; }
+      rebuild();
+      acc.reset();
+    },
+    keepWindows(k: Uint8Array | null) { keep = k; rebuild(); acc.reset(); },
+  };
+}

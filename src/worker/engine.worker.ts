@@ -1,0 +1,58 @@
+// The engine Worker: owns the loaded database, its search indexes and the accentuation pipeline, and
+// answers every input frame with a pose. Everything here is the same engine code that Node runs in the
+// tests, the benchmark and the evaluation; this file only adapts it to messages.
+import { fetchMotionDatabase } from '../engine/motiondb.ts';
+import { createEngine, type EngineSession } from '../engine/session.ts';
+import type { FromWorker, ToWorker } from './protocol.ts';
+import { POSE_FLOATS } from '../engine/skeleton.ts';
+import type { BodyCalibration } from '../engine/types.ts';
+
+const scope = self as unknown as { postMessage(m: FromWorker, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<ToWorker>) => void) | null };
+
+let engine: EngineSession | null = null;
+let params: Record<string, unknown> = {};
+let body: BodyCalibration | null = null;
+let exclude: number | null = null;
+let loadToken = 0;
+
+function post(m: FromWorker, transfer: Transferable[] = []): void { scope.postMessage(m, transfer); }
+
+async function load(id: number, url: string): Promise<void> {
+  const token = ++loadToken;
+  const t0 = performance.now();
+  try {
+    const { db } = await fetchMotionDatabase(url);
+    if (token !== loadToken) return; // a newer load superseded this one
+    const next = createEngine(db, { params, backend: (params.backend as string) || undefined });
+    if (body) next.setBody(body);
+    if (exclude !== null) next.excludeClip(exclude);
+    engine = next;
+    post({ type: 'loaded', id, name: db.meta.name, windows: db.windows, loadMs: performance.now() - t0, buildMs: next.buildMs, backend: next.backend });
+  } catch (err) {
+    if (token !== loadToken) return;
+    const e = err as { code?: string; message?: string; name?: string };
+    post({ type: 'error', id, code: e.code ?? e.name ?? 'load-failed', message: `could not load ${url}: ${e.message ?? String(err)}` });
+  }
+}
+
+scope.onmessage = (e: MessageEvent<ToWorker>) => {
+  const m = e.data;
+  switch (m.type) {
+    case 'load': void load(m.id, m.url); break;
+    case 'params': params = { ...params, ...m.params }; engine?.setParams(m.params); break;
+    case 'body': body = m.body; engine?.setBody(m.body); break;
+    case 'exclude': exclude = m.clip; engine?.excludeClip(m.clip); break;
+    case 'reset': engine?.reset(); break;
+    case 'crash': throw new Error('crash requested by test hook');
+    case 'frame': {
+      const pose = m.recycle && m.recycle.length === POSE_FLOATS ? m.recycle : new Float32Array(POSE_FLOATS);
+      if (!engine) { post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose: new Float32Array(0), input: m.input, matchWeight: 0, engineMs: 0 }, [m.input.buffer]); return; }
+      const t0 = performance.now();
+      engine.solve(m.input, pose);
+      const engineMs = performance.now() - t0;
+      post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose, input: m.input, matchWeight: engine.matchWeight, engineMs }, [pose.buffer, m.input.buffer]);
+      break;
+    }
+  }
+};
+post({ type: 'ready' });
