@@ -1,0 +1,1 @@
+"""CoolMoves XR ingest: BVH motion capture → `.cmdb` motion databases (docs/ingest.md)."""

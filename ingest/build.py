@@ -1,0 +1,218 @@
+"""The pipeline: one trial → cleaned 90 Hz clips; a set of trials → one `.cmdb` database."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import motiondb as mdb
+from .bvh import parse
+from .clean import Broken, find_broken
+from .config import BuildConfig, DbSpec
+from .correlation import hand_foot_correlation
+from .features import (DIMS, GROUPS, WINDOW, fit_normaliser, fit_pca, raw_features, resample_positions,
+                       resample_quats, to_feature_frame, window_ends, window_samples)
+from .rotations import matrix_to_quat, yaw_of_quat
+from .skeleton import (HEAD, JOINTS, LEFT_HAND, PARENTS, RIGHT_HAND, Mapping, detect, drops_first_frame,
+                       subject_id, to_canonical, tpose_height)
+
+
+@dataclass
+class Clip:
+    name: str
+    trial: str
+    source: str
+    first_source_frame: int
+    source_frames: int
+    positions: np.ndarray  # (F, 21, 3) world, metres, floor at y = 0
+    head_quat: np.ndarray  # (F, 4) canonical head orientation (x, y, z, w)
+
+    @property
+    def frames(self) -> int:
+        return int(self.positions.shape[0])
+
+
+@dataclass
+class Trial:
+    trial: str
+    source: str
+    skeleton: str
+    subject: str
+    height: float
+    height_from: str
+    source_frames: int
+    tpose_dropped: bool
+    floor: float  # source-world y of the floor, metres
+    broken: list[Broken]
+    clips: list[Clip]
+    dropped: list[dict] = field(default_factory=list)  # pieces too short for a window
+    correlation: float = 0.0
+    kept: bool = False
+    reason: str = ""
+
+    @property
+    def kept_source_frames(self) -> int:
+        return sum(c.source_frames for c in self.clips)
+
+    @property
+    def broken_frames(self) -> int:
+        return sum(b.end - b.start + 1 for b in self.broken if b.kind != "jump")
+
+
+def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping] | None = None) -> Trial:
+    bvh = parse(path)
+    m = detect(bvh, tables)
+    first = 1 if drops_first_frame(bvh, m) else 0
+    can = to_canonical(bvh, m)
+    fs = bvh.sample_rate
+    pts = np.concatenate([can.positions, can.head_end[:, None]], axis=1)
+    segments, broken = find_broken(bvh.motion[first:], pts[first:], fs, first, cfg.max_speed, cfg.frozen_min_repeats)
+    clean_idx = np.concatenate([np.arange(a, b + 1) for a, b in segments]) if segments else np.array([], int)
+    if clean_idx.size == 0:
+        floor = 0.0
+    else:
+        # The floor: the median over clean frames of the lowest foot point. In most frames a foot
+        # stands on the floor, so the median ignores jumps and the odd foot dipping below (06_13).
+        floor = float(np.median(can.foot_points[clean_idx, :, 1].min(axis=1)))
+    if first == 1:
+        height, height_from = tpose_height(bvh, m, 0), "tpose"
+    elif clean_idx.size:
+        # No T-pose: the highest the head top gets over the floor (standing upright at some point).
+        height, height_from = float((can.head_end[clean_idx, 1] - floor).max()), "maxHeadTop"
+    else:
+        height, height_from = 0.0, "none"
+    head_q_src = matrix_to_quat(can.head_rotation @ can.rest_basis)
+    tr = Trial(trial, Path(path).name, m.name, subject_id(bvh, m, trial), height, height_from, bvh.frames,
+               first == 1, floor, broken, [])
+    pieces = []
+    for a, b in segments:
+        pos = resample_positions(can.positions[a:b + 1], fs, cfg.sample_rate)
+        if pos.shape[0] < WINDOW:
+            tr.dropped.append({"trial": trial, "firstSourceFrame": a, "sourceFrames": b - a + 1,
+                               "frames": int(pos.shape[0]), "reason": f"clip shorter than a window ({WINDOW} frames)"})
+            continue
+        pos[..., 1] -= floor
+        pieces.append((a, b, pos, resample_quats(head_q_src[a:b + 1], fs, cfg.sample_rate)))
+    for k, (a, b, pos, q) in enumerate(pieces):
+        name = trial if len(pieces) == 1 else f"{trial}.{k + 1}"
+        tr.clips.append(Clip(name, trial, tr.source, a, b - a + 1, pos, q))
+    if not tr.clips:
+        tr.reason = "no clip of at least one window after cleaning"
+        return tr
+    rel = np.concatenate([c.positions - c.positions[:, HEAD:HEAD + 1] for c in tr.clips])
+    tr.correlation = hand_foot_correlation(rel)
+    tr.kept = tr.correlation >= cfg.correlation_threshold
+    if not tr.kept:
+        tr.reason = f"hand-foot correlation {tr.correlation:.3f} < {cfg.correlation_threshold}"
+    return tr
+
+
+def _r(x: float, n: int) -> float:
+    return float(round(float(x), n))
+
+
+@dataclass
+class Built:
+    data: bytes
+    meta: dict
+    trials: int
+    clips: int
+    frames: int
+    windows: int
+
+
+def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig) -> Built:
+    """Windows, features, normalisation, PCA, quantisation and the file itself."""
+    kept = [t for t in trials if t.kept]
+    clips = [c for t in kept for c in t.clips]
+    if not clips:
+        raise ValueError(f"{spec.name}: nothing to build")
+    subjects: list[dict] = []
+    sidx: dict[str, int] = {}
+    for t in kept:
+        if t.subject not in sidx:
+            sidx[t.subject] = len(subjects)
+            hs = [u.height for u in kept if u.subject == t.subject]
+            subjects.append({"id": t.subject, "height": _r(np.median(hs), 3), "skeleton": t.skeleton,
+                             "heightFrom": t.height_from})
+    clip_subject = [sidx[next(t.subject for t in kept if c in t.clips)] for c in clips]
+
+    fl, fr, wind, waug, poses, heads, clip_meta = [], [], [], [], [], [], []
+    offset = 0
+    corr = {t.trial: t.correlation for t in kept}
+    for ci, c in enumerate(clips):
+        rel = c.positions - c.positions[:, HEAD:HEAD + 1]
+        ends, facs = window_ends(c.frames, cfg.stride_frames, list(cfg.augmentation))
+        yaw = yaw_of_quat(c.head_quat[ends]) if cfg.feature_frame == "headYaw" else None
+        for hand, out in ((LEFT_HAND, fl), (RIGHT_HAND, fr)):
+            s = window_samples(rel[:, hand], ends, facs)
+            out.append(raw_features(to_feature_frame(s, yaw, cfg.feature_frame), cfg.sample_rate))
+        wind.append(np.stack([np.full(len(ends), clip_subject[ci]), np.full(len(ends), ci), ends], axis=1))
+        waug.append(facs)
+        poses.append(rel.reshape(c.frames, 63))
+        heads.append(np.concatenate([c.positions[:, HEAD], c.head_quat], axis=1))
+        clip_meta.append({"name": c.name, "trial": c.trial, "subject": clip_subject[ci], "source": c.source,
+                          "firstSourceFrame": c.first_source_frame, "sourceFrames": c.source_frames,
+                          "frames": c.frames, "poseOffset": offset, "correlation": _r(corr[c.trial], 4)})
+        offset += c.frames
+    raw = {"left": np.concatenate(fl), "right": np.concatenate(fr)}
+    n = raw["left"].shape[0]
+    if n == 0:
+        raise ValueError(f"{spec.name}: no windows")
+    p = min(cfg.pca_dims, DIMS)
+    norm, feats, pcab, proj, explained = [], {}, [], {}, {}
+    feat_err = 0.0
+    for side in ("left", "right"):
+        off, sc = fit_normaliser(raw[side], list(cfg.group_weights))
+        off32, sc32 = off.astype(np.float32), sc.astype(np.float32)
+        # Normalise with the float32 parameters a reader will use, so live queries match exactly.
+        xn = (raw[side] - off32.astype(np.float64)) / sc32.astype(np.float64)
+        q, scale, err = mdb.quantise(xn)
+        feat_err = max(feat_err, err)
+        deq = mdb.dequantise(q, scale).astype(np.float64)
+        mean, comps, ex = fit_pca(deq, p)
+        mean32, comps32 = mean.astype(np.float32), comps.astype(np.float32)
+        proj[side] = (deq - mean32.astype(np.float64)) @ comps32.astype(np.float64).T
+        feats[side] = (q, scale)
+        norm += [off32, sc32]
+        pcab += [mean32, comps32.reshape(-1)]
+        explained[side] = _r(ex.sum(), 4)
+    pose = np.concatenate(poses)
+    pq, pscale, perr = mdb.quantise(pose)
+    head = np.concatenate(heads)
+    frames = int(pose.shape[0])
+    meta = {
+        "format": "cmdb", "version": mdb.VERSION, "name": spec.name, "kind": spec.kind,
+        "activity": spec.activity, "style": spec.style, "licence": spec.licence, "attribution": spec.attribution,
+        "sources": [spec.source],
+        "sampleRate": cfg.sample_rate, "windowSize": WINDOW, "strideFrames": cfg.stride_frames,
+        "featureFrame": cfg.feature_frame, "featureDims": DIMS, "pcaDims": p,
+        "groups": GROUPS, "groupWeights": [float(w) for w in cfg.group_weights],
+        "augmentation": [float(a) for a in cfg.augmentation],
+        "joints": JOINTS, "parents": PARENTS, "subjects": subjects, "clips": clip_meta,
+        "frames": frames, "windows": n,
+        "quantisation": {"poseMaxErrorM": float("%.3g" % perr), "featureMaxError": float("%.3g" % feat_err),
+                         "poseScale": float(pscale), "featureScales": [float(feats["left"][1]), float(feats["right"][1])]},
+        "pcaExplainedVariance": explained,
+        "build": cfg.as_json(),
+        "cleaning": [{"trial": t.trial, "tposeDropped": t.tpose_dropped, "floorY": _r(t.floor, 4),
+                      "broken": [b.as_json() for b in t.broken], "droppedClips": t.dropped} for t in trials],
+        "rejected": [{"trial": t.trial, "correlation": _r(t.correlation, 4), "reason": t.reason}
+                     for t in trials if not t.kept],
+        "missing": spec.missing,
+    }
+    sections = [
+        mdb.utf8("META", mdb.meta_json(meta)),
+        mdb.f32("NORM", np.concatenate(norm)),
+        mdb.i16q("FTLH", feats["left"][0], feats["left"][1]),
+        mdb.i16q("FTRH", feats["right"][0], feats["right"][1]),
+        mdb.f32("PCAB", np.concatenate(pcab)),
+        mdb.f32("PCLH", proj["left"]),
+        mdb.f32("PCRH", proj["right"]),
+        mdb.i32("WIND", np.concatenate(wind)),
+        mdb.f32("WAUG", np.concatenate(waug)),
+        mdb.i16q("POSE", pq, pscale),
+        mdb.f32("HEAD", head),
+    ]
+    return Built(mdb.encode(sections), meta, len(kept), len(clips), frames, n)
