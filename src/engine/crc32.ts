@@ -6,6 +6,9 @@
 
 let tables: Uint32Array | null = null;
 
+// Word reads assume little-endian memory (every shipping browser and Node target); elsewhere the byte loop runs.
+const LITTLE_ENDIAN = new Uint8Array(Uint16Array.of(1).buffer)[0] === 1;
+
 /** Builds the 8 × 256 lookup tables once (8 KiB), on first use. */
 function crcTables(): Uint32Array {
   if (tables) return tables;
@@ -35,20 +38,20 @@ export function crc32(bytes: Uint8Array, crc = 0, start = 0, end = bytes.length)
   const t = crcTables();
   let c = ~crc >>> 0;
   let i = start;
-  // Eight bytes per step: fold the current CRC into the first four, then look all eight up at once.
-  const end8 = end - ((end - i) & 7);
-  while (i < end8) {
-    const a = (c ^ (bytes[i] | (bytes[i + 1] << 8) | (bytes[i + 2] << 16) | (bytes[i + 3] << 24))) >>> 0;
-    c =
-      t[7 * 256 + (a & 0xff)] ^
-      t[6 * 256 + ((a >>> 8) & 0xff)] ^
-      t[5 * 256 + ((a >>> 16) & 0xff)] ^
-      t[4 * 256 + (a >>> 24)] ^
-      t[3 * 256 + bytes[i + 4]] ^
-      t[2 * 256 + bytes[i + 5]] ^
-      t[1 * 256 + bytes[i + 6]] ^
-      t[bytes[i + 7]];
-    i += 8;
+  // Align to a 4-byte boundary byte by byte, then read whole little-endian words: two word loads per
+  // 8 bytes instead of eight byte loads. This also makes the loop short enough that V8 optimises it
+  // within the first few hundred kilobytes, which dominates a cold, first-load checksum.
+  while (i < end && ((bytes.byteOffset + i) & 3) !== 0) c = t[(c ^ bytes[i++]) & 0xff] ^ (c >>> 8);
+  const words = (end - i) >>> 3;
+  if (words > 0 && LITTLE_ENDIAN) {
+    const w = new Uint32Array(bytes.buffer, bytes.byteOffset + i, words * 2);
+    for (let k = 0; k < w.length; k += 2) {
+      const a = c ^ w[k], b = w[k + 1];
+      c =
+        t[1792 + (a & 0xff)] ^ t[1536 + ((a >>> 8) & 0xff)] ^ t[1280 + ((a >>> 16) & 0xff)] ^ t[1024 + (a >>> 24)] ^
+        t[768 + (b & 0xff)] ^ t[512 + ((b >>> 8) & 0xff)] ^ t[256 + ((b >>> 16) & 0xff)] ^ t[b >>> 24];
+    }
+    i += words * 8;
   }
   while (i < end) c = t[(c ^ bytes[i++]) & 0xff] ^ (c >>> 8);
   return ~c >>> 0;

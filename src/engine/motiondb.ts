@@ -258,14 +258,15 @@ function dequantise(bytes: Uint8Array, s: SectionInfo): Float32Array {
   return out;
 }
 
-function firstNonFinite(a: Float32Array): number {
-  for (let i = 0; i < a.length; i++) if (!Number.isFinite(a[i])) return i;
-  return -1;
-}
-
+/**
+ * Rejects NaN and ±Infinity. TypedArray.includes compares with SameValueZero, so it finds NaN, and it
+ * runs natively: a JS loop over the ~10⁵ projected features would run in the interpreter on a cold,
+ * first load and cost milliseconds. The index is only searched for once something was found.
+ */
 function requireFinite(tag: string, a: Float32Array): void {
-  const i = firstNonFinite(a);
-  if (i >= 0) fail('bad-section', `section ${tag}: element ${i} is ${a[i]}`);
+  if (!a.includes(NaN) && !a.includes(Infinity) && !a.includes(-Infinity)) return;
+  const i = a.findIndex((v) => !Number.isFinite(v));
+  fail('bad-section', `section ${tag}: element ${i} is ${a[i]}`);
 }
 
 // ---- META ----
