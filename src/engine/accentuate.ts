@@ -17,7 +17,7 @@ import {
   enforceBoneLengths, HINGES, limitHingeAngle, referenceHeight, relativeBoneLengths, translateJointTo,
 } from './retarget.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
-import { solveTwoBone } from './ik/two-bone.ts';
+import { solveTwoBone } from './ik/twoBone.ts';
 
 export interface AccentParams {
   kLeft: number;
@@ -85,6 +85,8 @@ export class Accentuator implements PoseSolver {
   private readonly refHeight: number;
   private readonly relLengths: Float64Array;
   private readonly lengths = new Float64Array(JOINT_COUNT);
+  /** Each subject's standing height (m), falling back to the database's reference height. */
+  private readonly subjectHeight: Float64Array;
   /** Raw head-relative positions of both hands for every window (N × 54), for the alignment. */
   private readonly windowHands: Float32Array;
 
@@ -114,6 +116,7 @@ export class Accentuator implements PoseSolver {
     this.featuriser = new LiveFeaturiser({ sampleRate: db.meta.sampleRate, windowSize: db.meta.windowSize, featureFrame: db.meta.featureFrame });
     this.refHeight = referenceHeight(db);
     this.relLengths = relativeBoneLengths(db);
+    this.subjectHeight = Float64Array.from(db.meta.subjects, (s) => (s.height > 0 ? s.height : this.refHeight));
     this.windowHands = denormalisedHandPositions(db);
     this.backendName = opts.backend;
     this.rebuild(null);
@@ -221,7 +224,9 @@ export class Accentuator implements PoseSolver {
           const dbYaw = yawOfQuat(hd[row], hd[row + 1], hd[row + 2], hd[row + 3]);
           theta += userYaw - (Number.isFinite(dbYaw) ? dbYaw : 0);
         }
-        rotateYaw(this.db.poses, windowPoseRow(this.db, w) * POSE_FLOATS, this.candidates[h], m * POSE_FLOATS, JOINT_COUNT, theta);
+        // Each subject's pose is scaled to the user's height by that subject's own height.
+        const toUser = this.body.height / this.subjectHeight[this.db.windowSubject[w]];
+        rotateYaw(this.db.poses, windowPoseRow(this.db, w) * POSE_FLOATS, this.candidates[h], m * POSE_FLOATS, JOINT_COUNT, theta, toUser);
       }
     }
     const have = nl + nr > 0;
@@ -245,8 +250,7 @@ export class Accentuator implements PoseSolver {
 
     // The user's body: database pose scaled to the user's height, bones exact, hung under the head.
     if (this.hasSmoothed && s > 0) {
-      const toUser = this.body.height / this.refHeight;
-      for (let i = 0; i < POSE_FLOATS; i++) out[i] = this.smoothed[i] * toUser;
+      out.set(this.smoothed);
       enforceBoneLengths(out, this.lengths, this.scratch);
       translateJointTo(out, J.head, this.ikPose[3 * J.head], this.ikPose[3 * J.head + 1], this.ikPose[3 * J.head + 2]);
       // An arm whose hand has no window of its own (untracked) comes from the IK solver, hung on our chest.
@@ -290,8 +294,10 @@ export class Accentuator implements PoseSolver {
       const gx = pose[3 * c] + pull * (tx - pose[3 * c]);
       const gy = pose[3 * c + 1] + pull * (ty - pose[3 * c + 1]);
       const gz = pose[3 * c + 2] + pull * (tz - pose[3 * c + 2]);
-      // The blended elbow is the bend hint: the style of the arm survives the pull.
-      solveTwoBone(pose, a, b, c, gx, gy, gz, pose[3 * b], pose[3 * b + 1], pose[3 * b + 2], this.lengths[b], this.lengths[c]);
+      // The blended elbow's direction from the shoulder is the bend hint: the style of the arm survives the pull.
+      solveTwoBone(pose, a, b, c, gx, gy, gz,
+        pose[3 * b] - pose[3 * a], pose[3 * b + 1] - pose[3 * a + 1], pose[3 * b + 2] - pose[3 * a + 2],
+        this.lengths[b], this.lengths[c]);
     }
   }
 

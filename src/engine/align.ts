@@ -41,16 +41,16 @@ export function kovarYaw(
   return Math.atan2(cross, dot);
 }
 
-/** Rotates `count` xyz points about +Y by θ, from src at srcOff into dst at dstOff (may alias). */
+/** Rotates `count` xyz points about +Y by θ and scales them, from src at srcOff into dst at dstOff (may alias). */
 export function rotateYaw(
   src: ArrayLike<number>, srcOff: number, dst: Float32Array | Float64Array, dstOff: number,
-  count: number, theta: number,
+  count: number, theta: number, scale = 1,
 ): void {
-  const c = Math.cos(theta), s = Math.sin(theta);
+  const c = Math.cos(theta) * scale, s = Math.sin(theta) * scale;
   for (let i = 0; i < count; i++) {
     const x = src[srcOff + 3 * i], y = src[srcOff + 3 * i + 1], z = src[srcOff + 3 * i + 2];
     dst[dstOff + 3 * i] = x * c + z * s;
-    dst[dstOff + 3 * i + 1] = y;
+    dst[dstOff + 3 * i + 1] = y * scale;
     dst[dstOff + 3 * i + 2] = -x * s + z * c;
   }
 }

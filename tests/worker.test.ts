@@ -1,0 +1,164 @@
+// The Worker protocol and the main-thread client, in Node: the real worker module runs in an in-process
+// stand-in for a Worker (messages cloned with their transfer lists, so buffers really detach), and the
+// real client drives it. The browser round trip itself is covered by the app's end-to-end tests.
+import { afterEach, beforeAll, describe, expect, it, vi } from 'vitest';
+import { readFileSync, existsSync } from 'node:fs';
+import { join } from 'node:path';
+import { EngineClient } from '../src/worker/client.ts';
+import type { FromWorker, ToWorker } from '../src/worker/protocol.ts';
+import { readMotionDatabase } from '../src/engine/motiondb.ts';
+import { createEngine } from '../src/engine/session.ts';
+import { clipInputFrame } from '../src/engine/replay.ts';
+import { POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { INPUT_FLOATS } from '../src/engine/types.ts';
+
+const root = join(__dirname, '..');
+const TINY = join(root, 'tests', 'vectors', 'tiny.cmdb');
+
+/** Serves files under the repo root for the worker's fetch(); anything else is a 404. */
+function fakeFetch(url: string) {
+  const path = join(root, url.replace(/^\/+/, ''));
+  if (!existsSync(path)) return Promise.resolve(new Response('not found', { status: 404, statusText: 'Not Found' }));
+  return Promise.resolve(new Response(readFileSync(path)));
+}
+
+/** An in-process Worker: loads a fresh copy of the worker module bound to its own `self`. */
+class InProcessWorker {
+  onmessage: ((e: MessageEvent<FromWorker>) => void) | null = null;
+  onerror: ((e: ErrorEvent) => void) | null = null;
+  onmessageerror: (() => void) | null = null;
+  terminated = false;
+  private scope: { postMessage: (m: FromWorker, t?: Transferable[]) => void; onmessage: ((e: MessageEvent<ToWorker>) => void) | null };
+  readonly ready: Promise<void>;
+
+  constructor() {
+    this.scope = {
+      onmessage: null,
+      postMessage: (m, transfer = []) => {
+        const copy = structuredClone(m, { transfer });
+        setTimeout(() => { if (!this.terminated) this.onmessage?.({ data: copy } as MessageEvent<FromWorker>); }, 0);
+      },
+    };
+    const prev = (globalThis as { self?: unknown }).self;
+    (globalThis as { self?: unknown }).self = this.scope;
+    vi.resetModules();
+    this.ready = import('../src/worker/engine.worker.ts').then(() => { (globalThis as { self?: unknown }).self = prev; });
+  }
+
+  postMessage(m: ToWorker, transfer: Transferable[] = []): void {
+    if (this.terminated) return;
+    const copy = structuredClone(m, { transfer });
+    void this.ready.then(() => setTimeout(() => {
+      if (this.terminated) return;
+      try { this.scope.onmessage?.({ data: copy } as MessageEvent<ToWorker>); }
+      catch (err) { this.onerror?.({ message: (err as Error).message, preventDefault() {} } as ErrorEvent); }
+    }, 0));
+  }
+
+  terminate(): void { this.terminated = true; }
+}
+
+const created: InProcessWorker[] = [];
+function client(opts: { stallMs?: number } = {}) {
+  return new EngineClient({ createWorker: () => { const w = new InProcessWorker(); created.push(w); return w as unknown as Worker; }, ...opts });
+}
+const tick = (ms = 5) => new Promise((r) => setTimeout(r, ms));
+async function until(cond: () => boolean, what: string, ms = 5000) {
+  const t0 = Date.now();
+  while (!cond()) { if (Date.now() - t0 > ms) throw new Error(`timed out waiting for ${what}`); await tick(); }
+}
+
+beforeAll(() => { vi.stubGlobal('fetch', fakeFetch); });
+afterEach(() => { for (const w of created.splice(0)) w.terminate(); });
+
+describe.skipIf(!existsSync(TINY))('engine worker protocol', () => {
+  const db = () => readMotionDatabase(readFileSync(TINY));
+
+  it('loads a database and answers frames with poses; latest pose wins and buffers are reused', async () => {
+    const c = client();
+    const info = await c.load('tests/vectors/tiny.cmdb');
+    expect(info.windows).toBe(db().windows);
+    expect(c.status.state).toBe('ready');
+    const d = db();
+    const input = new Float64Array(INPUT_FLOATS);
+    let sent = 0;
+    for (let f = 0; f < 40; f++) {
+      clipInputFrame(d, 0, f % d.meta.clips[0].frames, input);
+      c.post(input); sent++;
+      input.fill(NaN); // the client copied the frame: the caller may reuse its array at once
+      await tick(1);
+    }
+    await until(() => (c.latest?.seq ?? 0) >= 10, 'poses');
+    const l = c.latest!;
+    expect(l.pose.length).toBe(POSE_FLOATS);
+    expect(l.pose.every(Number.isFinite)).toBe(true);
+    expect(l.latencyMs).toBeGreaterThanOrEqual(0);
+    expect(l.seq).toBeLessThanOrEqual(sent);
+  });
+
+  it('gives the same pose through the worker as the engine gives directly', async () => {
+    const d = db();
+    const direct = createEngine(d);
+    const c = client();
+    await c.load('tests/vectors/tiny.cmdb');
+    const input = new Float64Array(INPUT_FLOATS);
+    const want = new Float32Array(POSE_FLOATS);
+    // One frame at a time, waiting for each answer, so the worker sees exactly the same sequence.
+    for (let f = 0; f < 20; f++) {
+      clipInputFrame(d, 0, f, input);
+      direct.solve(input, want);
+      const before = c.latest?.seq ?? 0;
+      c.post(input);
+      await until(() => (c.latest?.seq ?? 0) > before, `frame ${f}`);
+      expect(Array.from(c.latest!.pose)).toEqual(Array.from(want));
+    }
+  });
+
+  it('a failed load rejects with a typed error, leaves the worker usable, and a good load still works', async () => {
+    const c = client();
+    await expect(c.load('public/motiondb/no-such.cmdb')).rejects.toMatchObject({ code: expect.any(String) });
+    expect(c.status.state).toBe('error');
+    expect(c.status.error?.message).toMatch(/no-such\.cmdb/);
+    await c.load('tests/vectors/tiny.cmdb');
+    expect(c.status.state).toBe('ready');
+  });
+
+  it('corrupt bytes give a checksum error, not a hang', async () => {
+    const bytes = new Uint8Array(readFileSync(TINY));
+    bytes[bytes.length - 3] ^= 0xff;
+    vi.stubGlobal('fetch', (url: string) => url.includes('corrupt') ? Promise.resolve(new Response(bytes)) : fakeFetch(url));
+    const c = client();
+    await expect(c.load('corrupt.cmdb')).rejects.toMatchObject({ code: 'checksum' });
+    vi.stubGlobal('fetch', fakeFetch);
+  });
+
+  it('a worker that crashes is replaced and given back its database', async () => {
+    const c = client();
+    await c.load('tests/vectors/tiny.cmdb');
+    const errors: string[] = [];
+    c.on('error', (s) => errors.push(s.error!.code));
+    c.crashForTest();
+    await until(() => c.status.restarts === 1, 'restart');
+    expect(errors).toContain('worker-crashed');
+    await until(() => c.status.state === 'ready', 'reload after crash');
+    expect(c.status.database).toBe(db().meta.name);
+    expect(created.length).toBe(2);
+  });
+
+  it('a worker that stops answering is detected and replaced', async () => {
+    const c = client({ stallMs: 100 });
+    await c.load('tests/vectors/tiny.cmdb');
+    const d = db();
+    const input = new Float64Array(INPUT_FLOATS);
+    clipInputFrame(d, 0, 0, input);
+    c.killForTest();
+    c.post(input);
+    await tick(150);
+    c.post(input);
+    expect(c.status.restarts).toBe(1);
+    await until(() => c.status.state === 'ready', 'reload after stall');
+    const before = c.latest?.seq ?? 0;
+    c.post(input);
+    await until(() => (c.latest?.seq ?? 0) > before, 'pose after restart');
+  });
+});
