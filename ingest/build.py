@@ -15,7 +15,7 @@ from .features import (DIMS, GROUPS, WINDOW, fit_normaliser, fit_pca, raw_featur
                        resample_quats, to_feature_frame, window_ends, window_samples)
 from .rotations import matrix_to_quat, yaw_of_quat
 from .skeleton import (HEAD, JOINTS, LEFT_HAND, PARENTS, RIGHT_HAND, Mapping, detect, drops_first_frame,
-                       subject_id, to_canonical, tpose_height)
+                       has_head_top, subject_id, to_canonical, tpose_height)
 
 
 @dataclass
@@ -77,9 +77,13 @@ def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping
         floor = float(np.median(can.foot_points[clean_idx, :, 1].min(axis=1)))
     if first == 1:
         height, height_from = tpose_height(bvh, m, 0), "tpose"
+    elif m.tpose_channels is not None and len(m.tpose_channels) == bvh.motion.shape[1]:
+        height, height_from = tpose_height(bvh, m, None), "referenceTpose"
     elif clean_idx.size:
-        # No T-pose: the highest the head top gets over the floor (standing upright at some point).
-        height, height_from = float((can.head_end[clean_idx, 1] - floor).max()), "maxHeadTop"
+        # No T-pose at all: the highest the head gets over the floor (upright at some moment). Where
+        # the head's End Site has zero length (Bandai-Namco) this is the head joint, not the crown.
+        height = float((can.head_end[clean_idx, 1] - floor).max())
+        height_from = "maxHeadTop" if has_head_top(bvh, m) else "maxHeadJoint"
     else:
         height, height_from = 0.0, "none"
     head_q_src = matrix_to_quat(can.head_rotation @ can.rest_basis)
@@ -122,9 +126,29 @@ class Built:
     windows: int
 
 
-def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig) -> Built:
-    """Windows, features, normalisation, PCA, quantisation and the file itself."""
+def subject_heights(trials: list[Trial]) -> dict[str, tuple[float, str]]:
+    """One height per subject over all the trials given: the median of its T-pose measurements when
+    it has any, else the largest of its per-trial maxima (the most upright the subject ever stood)."""
+    out: dict[str, tuple[float, str]] = {}
+    for sid in sorted({t.subject for t in trials}):
+        ts = [t for t in trials if t.subject == sid and t.height_from != "none"]
+        tp = [t.height for t in ts if t.height_from in ("tpose", "referenceTpose")]
+        if tp:
+            out[sid] = (float(np.median(tp)), next(t.height_from for t in ts if t.height_from in ("tpose", "referenceTpose")))
+        elif ts:
+            best = max(ts, key=lambda t: t.height)
+            out[sid] = (best.height, best.height_from)
+        else:
+            out[sid] = (0.0, "none")
+    return out
+
+
+def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
+             heights: dict[str, tuple[float, str]] | None = None) -> Built:
+    """Windows, features, normalisation, PCA, quantisation and the file itself. `heights` (subject →
+    height, method) comes from every trial of the run, so a subject has one height in every database."""
     kept = [t for t in trials if t.kept]
+    heights = subject_heights(trials) if heights is None else heights
     clips = [c for t in kept for c in t.clips]
     if not clips:
         raise ValueError(f"{spec.name}: nothing to build")
@@ -133,9 +157,8 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig) -> Built:
     for t in kept:
         if t.subject not in sidx:
             sidx[t.subject] = len(subjects)
-            hs = [u.height for u in kept if u.subject == t.subject]
-            subjects.append({"id": t.subject, "height": _r(np.median(hs), 3), "skeleton": t.skeleton,
-                             "heightFrom": t.height_from})
+            h, how = heights[t.subject]
+            subjects.append({"id": t.subject, "height": _r(h, 3), "skeleton": t.skeleton, "heightFrom": how})
     clip_subject = [sidx[next(t.subject for t in kept if c in t.clips)] for c in clips]
 
     fl, fr, wind, waug, poses, heads, clip_meta = [], [], [], [], [], [], []

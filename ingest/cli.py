@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from . import motiondb as mdb
-from .build import Trial, assemble, process_trial
+from .build import Trial, assemble, process_trial, subject_heights
 from .config import CATALOGUE, BuildConfig, DbSpec, load_catalogue, plan
 from .errors import IngestError
 from .skeleton import load_tables
@@ -95,11 +95,12 @@ def build_all(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path = 
             trials.append(t)
             log(progress_line(t))
         results.append((spec, trials))
+    heights = subject_heights([t for _, trials in results for t in trials])
     built = []
     for spec, trials in results:
         if not any(t.kept for t in trials):
             continue
-        built.append((spec, trials, assemble(spec, trials, cfg)))
+        built.append((spec, trials, assemble(spec, trials, cfg, heights)))
 
     index = {"version": 1, "databases": [], "missing": {}, "rejected": [], "broken": []}
     for spec, trials in results:

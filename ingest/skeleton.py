@@ -46,6 +46,7 @@ class Mapping:
     foot_points: tuple[str, ...]  # source joints, "Name/end" for a joint's End Site
     rest_up: tuple[str, str]  # canonical joints: from → to
     rest_right: tuple[str, str]
+    tpose_channels: tuple[float, ...] | None = None  # a reference T-pose for files that have none
 
     @property
     def known(self) -> set[str]:
@@ -65,6 +66,7 @@ def load_tables(directory: Path = TABLE_DIR) -> list[Mapping]:
             joints=dict(d["joints"]), folded=tuple(d.get("folded", [])), head_end=d["headEnd"],
             foot_points=tuple(d["footPoints"]),
             rest_up=tuple(d["restFacing"]["up"]), rest_right=tuple(d["restFacing"]["right"]),
+            tpose_channels=tuple(d["tposeChannels"]) if "tposeChannels" in d else None,
         ))
     return tables
 
@@ -167,7 +169,20 @@ def to_canonical(bvh: Bvh, m: Mapping, motion: np.ndarray | None = None) -> Cano
     return Canonical(pos, kin.rotations[:, head_ji], head_end, feet, rest_basis(bvh, m))
 
 
-def tpose_height(bvh: Bvh, m: Mapping, frame: int = 0) -> float:
-    """Head End Site over the lowest foot point, in metres, at one frame (the T-pose)."""
-    c = to_canonical(bvh, m, bvh.motion[frame:frame + 1])
+def tpose_height(bvh: Bvh, m: Mapping, frame: int | None = 0) -> float:
+    """Head End Site over the lowest foot point, in metres, at one frame (the T-pose), or, with
+    frame=None, in the table's reference T-pose channels."""
+    if frame is None:
+        if m.tpose_channels is None or len(m.tpose_channels) != bvh.motion.shape[1]:
+            raise ValueError("no reference T-pose for this skeleton")
+        motion = np.asarray(m.tpose_channels, dtype=np.float64)[None]
+    else:
+        motion = bvh.motion[frame:frame + 1]
+    c = to_canonical(bvh, m, motion)
     return float(c.head_end[0, 1] - c.foot_points[0, :, 1].min())
+
+
+def has_head_top(bvh: Bvh, m: Mapping) -> bool:
+    """Whether the head's End Site is above the head joint (Bandai-Namco's has zero length)."""
+    es = bvh.joints[bvh.index(m.head_end)].end_site
+    return es is not None and float(np.linalg.norm(es)) > 1e-9

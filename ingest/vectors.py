@@ -157,7 +157,7 @@ def _case(name: str, head: np.ndarray, hand: np.ndarray, db: mdb.Database, frame
     sc = db.norm[1].astype(np.float64)
     nrm = (raw - off) / sc
     pca = (nrm - db.pca_left_mean.astype(np.float64)) @ db.pca_left.astype(np.float64).T
-    c = {"name": name, "featureFrame": frame, "head": np.round(head, 6).tolist(), "hand": np.round(hand, 6).tolist()}
+    c = {"name": name, "featureFrame": frame, "head": head.tolist(), "hand": hand.tolist()}
     if quat is not None:
         c["headQuat"] = [float(v) for v in quat]
         c["headYaw"] = yaw
@@ -166,8 +166,8 @@ def _case(name: str, head: np.ndarray, hand: np.ndarray, db: mdb.Database, frame
 
 
 def features_cases(data: bytes, clips: list) -> dict:
-    """Cases are recomputed from the rounded inputs written to the file, so a reader gets exactly the
-    same inputs the expectations were made from."""
+    """Inputs are written at full double precision (JSON round-trips them exactly): rounding them
+    would show up ×8,100 in the accelerations."""
     db = mdb.read(data)
     t = np.arange(9)[:, None] / 90.0
     cases = []
@@ -187,7 +187,7 @@ def features_cases(data: bytes, clips: list) -> dict:
     cases.append(("tiny first window, factor 1", c0.positions[0:9, 4], c0.positions[0:9, 8], "head", None))
     out = []
     for name, hd, hn, frame, quat in cases:
-        out.append(_case(name, np.round(hd, 6), np.round(hn, 6), db, frame, quat))
+        out.append(_case(name, np.asarray(hd, dtype=np.float64), np.asarray(hn, dtype=np.float64), db, frame, quat))
     return {"sampleRate": 90, "featureFrame": "head", "windowSize": 9, "database": "tiny.cmdb",
             "normalisation": "tiny.cmdb LEFT (NORM left offset/scale)", "pcaOf": "tiny.cmdb left (PCAB)",
             "cases": out}
