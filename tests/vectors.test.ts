@@ -169,10 +169,12 @@ describe.skipIf(!haveFeatures)(`features.json${haveFeatures ? '' : ' (skipped: v
     expect(c, 'a case built from tiny.cmdb window 1').toBeDefined();
     const row = db.left.features.subarray(81, 162);
     const quant = (db.meta.quantisation as { featureMaxError?: number } | undefined)?.featureMaxError ?? 1e-3;
-    // The case's head and hand positions are written rounded to 6 decimals (ingest/vectors.py rounds
-    // before featurising), so hand − head is off by up to 1e-6 m per coordinate. The feature is linear in
-    // the positions: dim d can be off by 1e-6 · Σ_j |∂f_d/∂p_j|, which the gradient operator amplifies by
-    // up to ~fs² in the accelerations. That bound, normalised, plus the quantisation error, is the tolerance.
+    // The first vectors wrote this case's head and hand rounded to 6 decimals, so hand − head was off by
+    // up to 1e-6 m per coordinate. The feature is linear in the positions: dim d can then be off by
+    // 1e-6 · Σ_j |∂f_d/∂p_j|, which the gradient operator amplifies by up to ~fs² in the accelerations.
+    // That bound is added to the quantisation error only if the inputs are in fact rounded.
+    const rounded = [...c!.head, ...c!.hand].flat().every((v) => Math.abs(v * 1e6 - Math.round(v * 1e6)) < 1e-6);
+    const inputError = rounded ? 1e-6 : 1e-12;
     const gain = new Float64Array(81), unit = new Float64Array(27), col = new Float64Array(81);
     for (let j = 0; j < 27; j++) {
       unit.fill(0); unit[j] = 1;
@@ -183,9 +185,10 @@ describe.skipIf(!haveFeatures)(`features.json${haveFeatures ? '' : ' (skipped: v
     for (let d = 0; d < 81; d++) {
       const e = Math.abs(c!.normalised[d] - row[d]);
       worstQuantOnly = Math.max(worstQuantOnly, e);
-      worstExcess = Math.max(worstExcess, e - (quant + (1e-6 * gain[d]) / db.left.scale[d]));
+      worstExcess = Math.max(worstExcess, e - (quant + (inputError * gain[d]) / db.left.scale[d]));
     }
     note('tiny window vs FTLH row 1', worstQuantOnly);
+    note(rounded ? 'tiny window inputs rounded to 6 decimals' : 'tiny window inputs at full precision', 1);
     expect(worstExcess).toBeLessThanOrEqual(1e-9);
   });
 
