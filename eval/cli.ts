@@ -1,0 +1,205 @@
+// `npm run eval` — the paper's 4.1 evaluation over the shipped databases (docs/evaluation.md).
+//
+//   node .build/eval/cli.js [--db NAME|FILE.cmdb]… [--activity NAME] [--quick] [--conditions a,b]
+//                           [--protocols crossTrial,crossSubject] [--json FILE] [--out DIR] [--no-write]
+//                           [--trials DIR] [--params JSON] [--backend NAME] [--motiondb DIR]
+import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { spawnSync } from 'node:child_process';
+import { tmpdir } from 'node:os';
+import { basename, dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { readMotionDatabase } from '../src/engine/motiondb.ts';
+import type { MotionDatabase } from '../src/engine/dbtypes.ts';
+import type { SessionParams } from '../src/engine/session.ts';
+import { CONDITIONS, PROTOCOLS, runEvaluation, type Condition, type EvalDatabase, type ExternalTrials, type ProtocolKey } from './runner.ts';
+import { consoleTable, writeOutputs } from './report.ts';
+
+/** The repository root: the nearest folder above this file with a package.json (works from eval/ and .build/eval/). */
+function findRoot(): string {
+  let d = dirname(fileURLToPath(import.meta.url));
+  while (!existsSync(join(d, 'package.json')) && dirname(d) !== d) d = dirname(d);
+  return d;
+}
+export const ROOT = findRoot();
+
+export interface CliOptions {
+  dbs: string[];
+  activity?: string;
+  quick: boolean;
+  conditions: Condition[];
+  protocols?: ProtocolKey[];
+  json?: string;
+  out?: string;
+  write: boolean;
+  trials?: string;
+  params: SessionParams;
+  motiondb: string;
+  help: boolean;
+}
+
+export const USAGE = `npm run eval -- [options]
+  --db NAME|FILE.cmdb   a database from public/motiondb/index.json by name, or a .cmdb file (repeatable or
+                        comma-separated; default: every activity database in the index)
+  --activity NAME       only this activity's databases; with --trials, the activity of every trial
+  --quick               a fast subset (2 folds per database and protocol, 600 frames per clip); writes to
+                        a temp dir unless --out is given
+  --conditions LIST     of ${CONDITIONS.join(', ')} (default: all)
+  --protocols LIST      of crossTrial, crossSubject (default: both; --trials runs "external")
+  --json FILE           also write the full numbers to FILE
+  --out DIR             where README.md, results.json and the SVGs go (default docs/results)
+  --no-write            print only
+  --trials DIR          BVH trials converted on the fly (python -m ingest.trials) and replayed as held-out
+                        users against the shipped database of their activity (ingest/activities.json)
+  --params JSON         engine parameter overrides, e.g. '{"kLeft":12,"smoothScale":3}'
+  --backend NAME        search backend (default: the engine's)
+  --motiondb DIR        where the databases are (default public/motiondb)`;
+
+export function parseArgs(argv: readonly string[]): CliOptions {
+  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), help: false };
+  for (let i = 0; i < argv.length; i++) {
+    const a = argv[i];
+    const [flag, inline] = a.startsWith('--') && a.includes('=') ? [a.slice(0, a.indexOf('=')), a.slice(a.indexOf('=') + 1)] : [a, undefined];
+    const value = () => {
+      const v = inline ?? argv[++i];
+      if (v === undefined) throw new Error(`${flag} needs a value`);
+      return v;
+    };
+    switch (flag) {
+      case '--db': o.dbs.push(...value().split(',').filter(Boolean)); break;
+      case '--activity': o.activity = value(); break;
+      case '--quick': o.quick = true; break;
+      case '--conditions': {
+        const list = value().split(',').filter(Boolean);
+        for (const c of list) if (!(CONDITIONS as readonly string[]).includes(c)) throw new Error(`unknown condition ${c}; known: ${CONDITIONS.join(', ')}`);
+        o.conditions = list as Condition[];
+        break;
+      }
+      case '--protocols': {
+        const list = value().split(',').filter(Boolean);
+        for (const p of list) if (!(PROTOCOLS as readonly string[]).includes(p)) throw new Error(`unknown protocol ${p}; known: ${PROTOCOLS.join(', ')}`);
+        o.protocols = list as ProtocolKey[];
+        break;
+      }
+      case '--json': o.json = value(); break;
+      case '--out': o.out = value(); break;
+      case '--no-write': o.write = false; break;
+      case '--trials': o.trials = value(); break;
+      case '--params': o.params = { ...o.params, ...parseParams(value()) }; break;
+      case '--backend': o.params = { ...o.params, backend: value() }; break;
+      case '--motiondb': o.motiondb = value(); break;
+      case '--help': case '-h': o.help = true; break;
+      default: throw new Error(`unknown argument ${a}\n${USAGE}`);
+    }
+  }
+  return o;
+}
+
+function parseParams(text: string): SessionParams {
+  const p = JSON.parse(text, (_k, v) => (v === 'Infinity' ? Infinity : v)) as SessionParams;
+  if (typeof p !== 'object' || p === null || Array.isArray(p)) throw new Error('--params must be a JSON object');
+  return p;
+}
+
+interface IndexEntry { name: string; file: string; kind: string; activity: string }
+
+export function loadDatabase(file: string, name = basename(file).replace(/\.cmdb$/, '')): EvalDatabase {
+  const db: MotionDatabase = readMotionDatabase(new Uint8Array(readFileSync(file)));
+  return { name, activity: db.meta.kind === 'activity' ? db.meta.activity : db.meta.name, db };
+}
+
+export function loadDatabases(o: Pick<CliOptions, 'dbs' | 'activity' | 'motiondb'>): EvalDatabase[] {
+  const indexPath = join(o.motiondb, 'index.json');
+  const index: IndexEntry[] = existsSync(indexPath) ? (JSON.parse(readFileSync(indexPath, 'utf8')).databases ?? []) : [];
+  let picks: { name: string; file: string }[];
+  if (o.dbs.length > 0) {
+    picks = o.dbs.map((d) => {
+      if (d.endsWith('.cmdb')) return { name: basename(d).replace(/\.cmdb$/, ''), file: resolve(d) };
+      const e = index.find((x) => x.name === d);
+      if (!e) throw new Error(`no database "${d}" in ${indexPath}; known: ${index.map((x) => x.name).join(', ') || 'none'}`);
+      return { name: e.name, file: join(o.motiondb, e.file) };
+    });
+  } else {
+    if (index.length === 0) throw new Error(`no databases: ${indexPath} is missing or empty (npm run ingest)`);
+    picks = index.filter((e) => e.kind === 'activity' && (!o.activity || e.activity === o.activity)).map((e) => ({ name: e.name, file: join(o.motiondb, e.file) }));
+  }
+  const dbs = picks.map((p) => loadDatabase(p.file, p.name));
+  return o.activity && o.dbs.length > 0 ? dbs.filter((d) => d.activity === o.activity) : dbs;
+}
+
+/** The activity of a trial from ingest/activities.json, or undefined. */
+export function activityOfTrial(trial: string, catalogue = JSON.parse(readFileSync(join(ROOT, 'ingest', 'activities.json'), 'utf8'))): string | undefined {
+  for (const [name, a] of Object.entries(catalogue.activities as Record<string, { trials: string[] }>)) if (a.trials.includes(trial)) return name;
+  return undefined;
+}
+
+/** Converts a folder of BVH trials with the ingest (python -m ingest.trials) into one database. */
+export function convertTrials(dir: string): { db: EvalDatabase; cleanup: () => void } {
+  const tmp = mkdtempSync(join(tmpdir(), 'cmdb-trials-'));
+  const out = join(tmp, 'trials.cmdb');
+  const r = spawnSync(process.execPath, [join(ROOT, 'scripts', 'python.mjs'), '-m', 'ingest.trials', resolve(dir), '--out', out], { cwd: ROOT, stdio: ['ignore', 'inherit', 'inherit'] });
+  if (r.status !== 0 || !existsSync(out)) throw new Error(`python -m ingest.trials ${dir} failed (exit ${r.status})`);
+  return { db: loadDatabase(out, 'trials'), cleanup: () => rmSync(tmp, { recursive: true, force: true }) };
+}
+
+/** Groups converted trials by activity and pairs each group with the shipped database of that activity. */
+export function externalGroups(source: EvalDatabase, shipped: readonly EvalDatabase[], activity?: string): ExternalTrials[] {
+  const groups = new Map<string, string[]>();
+  for (const trial of new Set(source.db.meta.clips.map((c) => c.trial))) {
+    const a = activity ?? activityOfTrial(trial);
+    if (!a) throw new Error(`trial ${trial}: no activity in ingest/activities.json; pass --activity`);
+    groups.set(a, [...(groups.get(a) ?? []), trial]);
+  }
+  return [...groups].map(([a, trials]) => {
+    const against = shipped.find((d) => d.activity === a);
+    if (!against) throw new Error(`no shipped database for activity ${a} (trials ${trials.join(', ')})`);
+    return { source, against, trials };
+  });
+}
+
+export function main(argv: readonly string[]): number {
+  const o = parseArgs(argv);
+  if (o.help) { console.log(USAGE); return 0; }
+  const command = ['npm run eval', ...(argv.length ? ['--', ...argv] : [])].join(' ');
+  const t0 = performance.now();
+  let cleanup = () => {};
+  try {
+    let databases: EvalDatabase[];
+    let external: ExternalTrials[] = [];
+    let protocols = o.protocols;
+    if (o.trials) {
+      const shipped = loadDatabases({ dbs: o.dbs, motiondb: o.motiondb });
+      const conv = convertTrials(o.trials);
+      cleanup = conv.cleanup;
+      external = externalGroups(conv.db, shipped, o.activity);
+      databases = [];
+      protocols ??= ['external'];
+    } else {
+      databases = loadDatabases(o);
+    }
+    const shown = o.trials ? external.map((x) => x.against) : databases;
+    console.log(`eval: ${shown.map((d) => `${d.name} (${d.db.meta.clips.length} clips, ${d.db.windows} windows)`).join(', ')}; conditions ${o.conditions.join(', ')}${o.quick ? '; --quick' : ''}`);
+    const result = runEvaluation({ databases, external, conditions: o.conditions, protocols, params: o.params, quick: o.quick, log: (l) => console.log(l) });
+    console.log(consoleTable(result));
+    if (o.write) {
+      const out = o.out ?? (o.quick || o.trials ? mkdtempSync(join(tmpdir(), 'coolmoves-eval-')) : join(ROOT, 'docs', 'results'));
+      const files = writeOutputs(result, [...new Set([...databases, ...external.map((x) => x.against)])], out, command, o.json);
+      console.log(`\nwrote ${files.join(', ')}`);
+    } else if (o.json) {
+      writeOutputs(result, databases, mkdtempSync(join(tmpdir(), 'coolmoves-eval-')), command, o.json);
+      console.log(`\nwrote ${o.json}`);
+    }
+    console.log(`eval: ${((performance.now() - t0) / 1000).toFixed(1)} s`);
+    return 0;
+  } finally {
+    cleanup();
+  }
+}
+
+if (process.argv[1] && resolve(process.argv[1]) === fileURLToPath(import.meta.url)) {
+  try {
+    process.exitCode = main(process.argv.slice(2));
+  } catch (e) {
+    console.error(`eval: ${(e as Error).message}`);
+    process.exitCode = 2;
+  }
+}

@@ -1,0 +1,248 @@
+// The evaluation runner: every fold of every database, every condition, scored and merged.
+//
+// One engine per searched database; per fold it is restricted to the fold's windows (keepWindows, one index
+// rebuild), then each condition replays the fold's held-out segments from a reset with the held-out
+// subject's height. The IK baseline replays the same segments with the IK solver alone.
+import type { MotionDatabase } from '../src/engine/dbtypes.ts';
+import type { PoseSolver } from '../src/engine/types.ts';
+import { createEngine, type EngineSession, type SessionParams } from '../src/engine/session.ts';
+import { DEFAULT_ACCENT_PARAMS, type AccentParams } from '../src/engine/accentuate.ts';
+import { IkSolver } from '../src/engine/ik/index.ts';
+import { POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { emptySums, finalise, mergeSums, standardDeviation, type MetricSums, type Metrics } from './metrics.ts';
+import { crossSubjectFolds, crossTrialFolds, type Fold, type Segment, type Split } from './folds.ts';
+import { recordSegment, scoreRecording } from './replay.ts';
+
+export const CONDITIONS = ['coolmoves', 'ik', 'noAlignNoSmooth', 'alignOnly'] as const;
+export type Condition = (typeof CONDITIONS)[number];
+
+/** What each condition changes on top of the run's parameters; null = the IK solver alone. */
+export const CONDITION_PARAMS: Record<Condition, Partial<AccentParams> | null> = {
+  coolmoves: { align: true, smooth: true },
+  ik: null,
+  noAlignNoSmooth: { align: false, smooth: false },
+  alignOnly: { align: true, smooth: false },
+};
+
+export const PROTOCOLS = ['crossTrial', 'crossSubject', 'external'] as const;
+export type ProtocolKey = (typeof PROTOCOLS)[number];
+
+export interface EvalDatabase {
+  /** Database name (file stem). */
+  name: string;
+  activity: string;
+  db: MotionDatabase;
+}
+
+/** Trials from outside the shipped databases (--trials), replayed against one of them. */
+export interface ExternalTrials {
+  /** The converted trials. */
+  source: EvalDatabase;
+  /** The shipped database searched for them. */
+  against: EvalDatabase;
+  /** Only these trials of the source (default: all). */
+  trials?: readonly string[];
+}
+
+export interface EvalOptions {
+  databases: EvalDatabase[];
+  external?: ExternalTrials[];
+  conditions?: readonly Condition[];
+  protocols?: readonly ProtocolKey[];
+  /** Overrides of DEFAULT_ACCENT_PARAMS (and the backend) for every CoolMoves condition. */
+  params?: SessionParams;
+  /** A fast subset: at most 2 folds per database and protocol, 600 frames per held-out segment. */
+  quick?: boolean;
+  /** Keeps only the folds it accepts (e.g. a tuning split). */
+  foldFilter?: (db: EvalDatabase, fold: Fold) => boolean;
+  maxFramesPerSegment?: number;
+  log?: (line: string) => void;
+  makeIk?: () => PoseSolver;
+}
+
+export interface FoldResult {
+  activity: string;
+  database: string;
+  protocol: ProtocolKey;
+  split: Split;
+  name: string;
+  frames: number;
+  searchedWindows: number;
+  conditions: Partial<Record<Condition, Metrics>>;
+}
+
+export type ConditionTable = Partial<Record<Condition, Partial<Record<ProtocolKey, Metrics & { folds: number; sdFoldFullCm: number }>>>>;
+
+export interface ActivityResult {
+  databases: string[];
+  /** How each protocol was split for this activity, and its fold count. */
+  protocols: Partial<Record<ProtocolKey, { split: Split; folds: number; frames: number }>>;
+  conditions: ConditionTable;
+}
+
+export interface EvalResult {
+  params: AccentParams & { backend: string };
+  conditions: ConditionTable;
+  /** Unweighted mean over activities of each activity's mean (the other average DESIGN.md mentions). */
+  meanOfActivities: Partial<Record<Condition, Partial<Record<ProtocolKey, Record<string, number>>>>>;
+  activities: Record<string, ActivityResult>;
+  folds: FoldResult[];
+  seconds: number;
+  quick: boolean;
+}
+
+interface Task { database: EvalDatabase; searched: EvalDatabase; fold: Fold; protocol: ProtocolKey }
+
+/** The tasks of a run, in order: per database, crossTrial folds then crossSubject folds; then external. */
+export function planTasks(opts: EvalOptions): Task[] {
+  const protocols = opts.protocols ?? PROTOCOLS;
+  const tasks: Task[] = [];
+  for (const d of opts.databases) {
+    for (const protocol of ['crossTrial', 'crossSubject'] as const) {
+      if (!protocols.includes(protocol)) continue;
+      let folds = protocol === 'crossTrial' ? crossTrialFolds(d.db) : crossSubjectFolds(d.db);
+      if (opts.foldFilter) folds = folds.filter((f) => opts.foldFilter!(d, f));
+      if (opts.quick) folds = folds.slice(0, 2);
+      for (const fold of folds) tasks.push({ database: d, searched: d, fold, protocol });
+    }
+  }
+  if (protocols.includes('external')) {
+    for (const x of opts.external ?? []) for (const fold of externalFolds(x)) tasks.push({ database: x.source, searched: x.against, fold, protocol: 'external' });
+  }
+  return tasks;
+}
+
+/** One fold per external trial: its clips replayed; the searched database minus that trial, if it holds it. */
+export function externalFolds(x: ExternalTrials): Fold[] {
+  const src = x.source.db, dst = x.against.db;
+  const trials = [...new Set(src.meta.clips.map((c) => c.trial))].filter((t) => !x.trials || x.trials.includes(t));
+  return trials.map((trial) => {
+    const segments: Segment[] = [];
+    src.meta.clips.forEach((c, i) => { if (c.trial === trial) segments.push({ clip: i, start: 0, end: c.frames }); });
+    const keep = new Uint8Array(dst.windows);
+    for (let w = 0; w < dst.windows; w++) keep[w] = dst.meta.clips[dst.windowClip[w]].trial === trial ? 0 : 1;
+    return {
+      protocol: 'crossTrial', split: 'external', name: trial, subject: src.meta.clips[segments[0].clip].subject, segments, keep,
+    } satisfies Fold;
+  });
+}
+
+const fmt = (x: number, d = 1) => (Number.isFinite(x) ? x.toFixed(d) : '—');
+
+export function runEvaluation(opts: EvalOptions): EvalResult {
+  const t0 = performance.now();
+  const log = opts.log ?? (() => {});
+  const conditions = opts.conditions ?? CONDITIONS;
+  const { backend: _b, ...overrides } = opts.params ?? {};
+  const base: AccentParams = { ...DEFAULT_ACCENT_PARAMS, ...overrides };
+  const maxFrames = opts.maxFramesPerSegment ?? (opts.quick ? 600 : Infinity);
+  const tasks = planTasks(opts);
+  const ik = (opts.makeIk ?? (() => new IkSolver()))();
+  const engines = new Map<EvalDatabase, EngineSession>();
+  const engineFor = (d: EvalDatabase) => {
+    let e = engines.get(d);
+    if (!e) { e = createEngine(d.db, { params: { ...base, backend: opts.params?.backend } }); engines.set(d, e); }
+    return e;
+  };
+
+  // sums[activity][condition][protocol], and the per-fold full-body means for the spread.
+  const sums = new Map<string, Map<Condition, Map<ProtocolKey, { s: MetricSums; foldFull: number[] }>>>();
+  const activities: Record<string, ActivityResult> = {};
+  const folds: FoldResult[] = [];
+  let scratch = new Float32Array(0);
+  let backendName = '';
+
+  tasks.forEach((task, ti) => {
+    const tf = performance.now();
+    const { fold, protocol } = task;
+    const activity = task.searched.activity;
+    const act = (activities[activity] ??= { databases: [], protocols: {}, conditions: {} });
+    if (!act.databases.includes(task.searched.name)) act.databases.push(task.searched.name);
+    const p = (act.protocols[protocol] ??= { split: fold.split, folds: 0, frames: 0 });
+    p.folds++;
+    const heights = task.database.db.meta.subjects;
+    const recs = fold.segments.map((seg) => recordSegment(task.database.db, { ...seg, end: Math.min(seg.end, seg.start + maxFrames) }));
+    const frames = recs.reduce((n, r) => n + r.frames, 0);
+    p.frames += frames;
+    const need = recs.reduce((m, r) => Math.max(m, r.frames), 0) * POSE_FLOATS;
+    if (scratch.length < need) scratch = new Float32Array(need);
+    const body = { height: heights[fold.subject]?.height ?? 1.7, armSpan: 0 };
+
+    let engine: EngineSession | null = null;
+    const result: FoldResult = {
+      activity, database: task.searched.name, protocol, split: fold.split, name: fold.name, frames,
+      searchedWindows: fold.keep.reduce((n, k) => n + k, 0), conditions: {},
+    };
+    for (const cond of conditions) {
+      const cp = CONDITION_PARAMS[cond];
+      let solver: PoseSolver;
+      if (cp === null) solver = ik;
+      else {
+        if (!engine) { engine = engineFor(task.searched); engine.keepWindows(fold.keep); backendName = engine.backend; }
+        engine.setParams({ ...base, ...cp });
+        solver = engine;
+      }
+      solver.setBody(body);
+      const s = emptySums();
+      for (const rec of recs) mergeSums(s, scoreRecording(solver, rec, scratch));
+      const m = finalise(s);
+      result.conditions[cond] = m;
+      const byCond = sums.get(activity) ?? new Map();
+      sums.set(activity, byCond);
+      const byProt = byCond.get(cond) ?? new Map();
+      byCond.set(cond, byProt);
+      const acc = byProt.get(protocol) ?? { s: emptySums(), foldFull: [] };
+      byProt.set(protocol, acc);
+      mergeSums(acc.s, s);
+      acc.foldFull.push(m.fullCm);
+    }
+    folds.push(result);
+    const parts = conditions.map((c) => `${c} ${fmt(result.conditions[c]!.fullCm)}`).join('  ');
+    log(`[${ti + 1}/${tasks.length}] ${activity.padEnd(10)} ${protocol.padEnd(12)} ${fold.split.padEnd(7)} ${fold.name.padEnd(16)} ${String(frames).padStart(5)} frames ${String(result.searchedWindows).padStart(6)} windows | full-body cm: ${parts} | ${((performance.now() - tf) / 1000).toFixed(1)} s`);
+  });
+
+  // Per activity, then over everything (means over all held-out frames).
+  const overall = new Map<Condition, Map<ProtocolKey, { s: MetricSums; foldFull: number[] }>>();
+  for (const [activity, byCond] of sums) {
+    for (const [cond, byProt] of byCond) {
+      for (const [protocol, acc] of byProt) {
+        const row = (activities[activity].conditions[cond] ??= {});
+        row[protocol] = { ...finalise(acc.s), folds: acc.foldFull.length, sdFoldFullCm: standardDeviation(acc.foldFull) };
+        const o = overall.get(cond) ?? new Map();
+        overall.set(cond, o);
+        const oa = o.get(protocol) ?? { s: emptySums(), foldFull: [] };
+        o.set(protocol, oa);
+        mergeSums(oa.s, acc.s);
+        oa.foldFull.push(...acc.foldFull);
+      }
+    }
+  }
+  const table: ConditionTable = {};
+  for (const cond of conditions) {
+    const o = overall.get(cond);
+    if (!o) continue;
+    const row: NonNullable<ConditionTable[Condition]> = {};
+    for (const protocol of PROTOCOLS) {
+      const acc = o.get(protocol);
+      if (acc) row[protocol] = { ...finalise(acc.s), folds: acc.foldFull.length, sdFoldFullCm: standardDeviation(acc.foldFull) };
+    }
+    table[cond] = row;
+  }
+  const meanOfActivities: EvalResult['meanOfActivities'] = {};
+  const keys = ['fullCm', 'upperCm', 'lowerCm', 'leftHandCm', 'rightHandCm', 'corrLeft', 'corrRight', 'mpjveCmS', 'jitter', 'gtJitter'] as const;
+  for (const cond of conditions) {
+    for (const protocol of PROTOCOLS) {
+      const rows = Object.values(activities).map((a) => a.conditions[cond]?.[protocol]).filter((m) => m !== undefined);
+      if (rows.length === 0) continue;
+      const mean: Record<string, number> = { activities: rows.length };
+      for (const k of keys) mean[k] = rows.reduce((s, m) => s + m[k], 0) / rows.length;
+      ((meanOfActivities[cond] ??= {}))[protocol] = mean;
+    }
+  }
+  return {
+    params: { ...base, backend: backendName || (opts.params?.backend ?? 'default') },
+    conditions: table, meanOfActivities, activities, folds,
+    seconds: (performance.now() - t0) / 1000, quick: !!opts.quick,
+  };
+}
+
