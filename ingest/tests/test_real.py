@@ -1,0 +1,169 @@
+"""On the real mocap files (skipped when ../shared/mocap is absent)."""
+from __future__ import annotations
+
+import io
+import json
+import re
+from contextlib import redirect_stdout
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ingest import motiondb as mdb
+from ingest.bvh import parse
+from ingest.cli import check
+from ingest.config import BuildConfig
+from ingest.skeleton import J, detect, is_tpose_frame, tpose_height
+from ingest.cli import build_all
+
+from .conftest import MOCAP, needs_mocap
+
+pytestmark = needs_mocap
+CMU = ["basketball", "boxing", "running"]
+MiB = 1024 * 1024
+
+
+def db(out: Path, name: str) -> mdb.Database:
+    return mdb.read((out / f"{name}.cmdb").read_bytes())
+
+
+def world(d: mdb.Database) -> np.ndarray:
+    return d.pose.reshape(-1, 21, 3).astype(np.float64) + d.head[:, None, :3]
+
+
+def test_cmu_tpose_heights(real_build):
+    _, out, _ = real_build
+    for f in sorted((MOCAP / "cmu" / "bvh").glob("*.bvh")):
+        b = parse(f)
+        m = detect(b)
+        assert m.name == "cmu-hahne" and is_tpose_frame(b, 0), f.name
+        assert 1.4 <= tpose_height(b, m, 0) <= 2.0, f.name
+    b = parse(MOCAP / "cmu" / "bvh-3dsmax" / "102_01.bvh")
+    m = detect(b)
+    assert m.name == "cmu-3dsmax" and not is_tpose_frame(b, 0)  # 102_01's frame 1 is motion
+    subjects = {s["id"]: s for n in CMU for s in db(out, n).meta["subjects"]}
+    assert sorted(subjects) == ["02", "06", "09", "102"]
+    for sid in ("02", "06", "09"):
+        assert subjects[sid]["heightFrom"] == "tpose" and 1.4 <= subjects[sid]["height"] <= 2.0
+    assert subjects["102"]["heightFrom"] == "referenceTpose" and 1.3 <= subjects["102"]["height"] <= 2.0
+
+
+def test_feet_on_the_floor_in_standing_frames(real_build):
+    _, out, _ = real_build
+    feet = [J["leftFoot"], J["leftToes"], J["rightFoot"], J["rightToes"]]
+    for name in CMU:
+        d = db(out, name)
+        for c in d.meta["clips"]:
+            w = world(d)[c["poseOffset"]:c["poseOffset"] + c["frames"]]
+            fy = w[:, feet, 1]
+            low = fy.argmin(axis=1)
+            pts = w[:, feet][np.arange(len(w)), low]
+            speed = np.r_[np.inf, np.linalg.norm(np.diff(pts, axis=0), axis=1) * 90.0]
+            standing = speed < 0.3  # the lowest foot joint is planted
+            assert standing.sum() > 0.1 * len(w), c["name"]
+            y = fy.min(axis=1)[standing]
+            assert np.quantile(np.abs(y), 0.95) < 0.10, (c["name"], np.quantile(np.abs(y), 0.95))
+        for t in d.meta["cleaning"]:
+            assert abs(t["floorY"]) < 0.10  # the estimated floor is near the capture's own y = 0
+
+
+def test_broken_frames_found_and_not_stored(real_build):
+    res, out, log = real_build
+    broken = {(b["database"], b["trial"]): b for b in res["index"]["broken"]}
+    z = broken[("running", "09_10")]
+    assert z["ranges"] == [{"kind": "zero", "start": 1, "end": 4}] and z["frames"] == 4
+    f = broken[("basketball", "06_02")]
+    assert f["ranges"] == [{"kind": "frozen", "start": 641, "end": 721}] and f["frames"] == 81
+    assert re.search(r"09_10 .*zero 1-4 \(4\)", log) and re.search(r"06_02 .*frozen 641-721 \(81\)", log)
+    for name, trial, first, n in (("running", "09_10", 5, 128), ("basketball", "06_02", 1, 640)):
+        d = db(out, name)
+        (c,) = [c for c in d.meta["clips"] if c["trial"] == trial]
+        assert (c["firstSourceFrame"], c["sourceFrames"]) == (first, n)
+        w = world(d)[c["poseOffset"]:c["poseOffset"] + c["frames"]]
+        assert np.abs(w).sum(axis=(1, 2)).min() > 1.0  # no all-zero pose
+        step = np.linalg.norm(np.diff(w, axis=0), axis=2).max(axis=1) * 90.0
+        assert step.max() < 30.0  # no jump
+        assert np.all(np.abs(np.diff(w, axis=0)).max(axis=(1, 2)) > 0)  # nothing frozen
+        assert (d.wind[:, 1] == d.meta["clips"].index(c)).any()
+
+
+def test_sizes_summary_and_time(real_build):
+    res, out, log = real_build
+    idx = json.loads((out / "index.json").read_text())
+    by = {e["name"]: e for e in idx["databases"]}
+    for name in CMU:
+        assert by[name]["bytes"] <= 4 * MiB and (out / f"{name}.cmdb").stat().st_size == by[name]["bytes"]
+        assert re.search(rf"^{name}\s+{by[name]['trials']}\s+{by[name]['clips']}\s+{by[name]['frames']}\s+"
+                         rf"{by[name]['windows']}\s+{by[name]['bytes']}$", log, re.M)
+    assert by["boxing"]["trials"] == 1 and by["basketball"]["trials"] == 14 and by["basketball"]["subjects"] == 2
+    assert by["running"]["trials"] == 11 and by["running"]["subjects"] == 2
+    assert re.search(r"rebuild time \d+\.\d s", log)
+    assert res["elapsed"] < 60
+
+
+def test_index_licences_missing_and_styles(real_build):
+    res, out, _ = real_build
+    idx = json.loads((out / "index.json").read_text())
+    names = [e["name"] for e in idx["databases"]]
+    assert names == sorted(names[:3]) + names[3:] and set(CMU) <= set(names)
+    styles = [e for e in idx["databases"] if e["kind"] == "style"]
+    assert {e["activity"] for e in styles} == {"walk", "run"}
+    assert len({e["style"] for e in styles if e["activity"] == "run"}) == 15
+    for e in styles:
+        assert e["licence"] == "CC BY-NC 4.0" and e["licenceFile"] == "LICENSE-bandai-namco.md"
+        assert "arXiv:2306.08861" in e["attribution"]
+    lic = (out / "LICENSE-bandai-namco.md").read_text()
+    assert "CC BY-NC 4.0" in lic and "Kobayashi" in lic and "arXiv:2306.08861" in lic and "Non-commercial" in lic
+    for e in idx["databases"]:
+        if e["sources"] == ["cmu"]:
+            assert "mocap.cs.cmu.edu" in e["attribution"] and "NSF EIA-0196217" in e["attribution"]
+    assert "climb_ladder" in idx["missing"] and "swimming" in idx["missing"] and "14_01" in idx["missing"]["boxing"]
+    assert "climb_ladder" not in names and "swimming" not in names
+    for r in idx["rejected"]:
+        assert r["correlation"] < 0.1 or "window" in r["reason"]
+
+
+def test_correlations_reported_and_recorded(real_build):
+    res, out, log = real_build
+    for name in CMU:
+        for c in db(out, name).meta["clips"]:
+            assert 0.1 <= c["correlation"] <= 1.0
+            m = re.search(rf"^\s+{c['trial']}\s.*r=(\d\.\d+) kept", log, re.M)
+            assert m and abs(float(m.group(1)) - c["correlation"]) <= 6e-4
+
+
+def test_head_faces_the_direction_of_travel(real_build):
+    """The HEAD orientation's facing (q applied to −Z) lines up with where the body walks or runs."""
+    _, out, _ = real_build
+    for name in ["running", "walk-normal", "run-normal", "walk-happy"]:
+        d = db(out, name)
+        for c in d.meta["clips"]:
+            h = d.head[c["poseOffset"]:c["poseOffset"] + c["frames"]].astype(np.float64)
+            x, y, z, w = h[:, 3], h[:, 4], h[:, 5], h[:, 6]
+            fwd = -np.stack([2 * (x * z + y * w), 2 * (y * z - x * w), 1 - 2 * (x * x + y * y)], axis=1)
+            travel = h[-1, :3] - h[0, :3]
+            f = fwd.mean(axis=0)
+            cos = (f[0] * travel[0] + f[2] * travel[2]) / np.hypot(f[0], f[2]) / np.hypot(travel[0], travel[2])
+            assert cos > np.cos(np.radians(30)), (name, c["name"], cos)
+
+
+def test_determinism_and_check(real_build, tmp_path):
+    res, out, _ = real_build
+    out2 = tmp_path / "again"
+    with redirect_stdout(io.StringIO()):
+        build_all(MOCAP, out2, BuildConfig())
+    a = sorted(p.name for p in out.iterdir())
+    assert a == sorted(p.name for p in out2.iterdir())
+    for n in a:
+        assert (out / n).read_bytes() == (out2 / n).read_bytes(), n
+    with redirect_stdout(io.StringIO()):
+        assert check(MOCAP, out2, BuildConfig(), Path(__file__).parents[1] / "activities.json") == 0
+    p = out2 / "boxing.cmdb"
+    b = bytearray(p.read_bytes()); b[-1] ^= 1
+    p.write_bytes(bytes(b))
+    err = io.StringIO()
+    import contextlib
+    with redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        assert check(MOCAP, out2, BuildConfig(), Path(__file__).parents[1] / "activities.json") == 1
+    assert "boxing.cmdb: differs" in err.getvalue()
