@@ -1,0 +1,179 @@
+// The whole per-frame pipeline on real databases: self-reproduction, the strength dial, the fallback,
+// determinism and robustness against every kind of bad input a headset can produce.
+import { describe, expect, it } from 'vitest';
+import { readFileSync, existsSync } from 'node:fs';
+import { join } from 'node:path';
+import { readMotionDatabase } from '../src/engine/motiondb.ts';
+import { createEngine } from '../src/engine/session.ts';
+import { clipInputFrame, clipWorldPose } from '../src/engine/replay.ts';
+import { IkSolver } from '../src/engine/ik/index.ts';
+import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
+import {
+  IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS,
+} from '../src/engine/types.ts';
+import type { MotionDatabase } from '../src/engine/dbtypes.ts';
+
+const dbDir = join(__dirname, '..', 'public', 'motiondb');
+function load(name: string): MotionDatabase {
+  return readMotionDatabase(readFileSync(join(dbDir, `${name}.cmdb`)));
+}
+const haveDbs = existsSync(join(dbDir, 'boxing.cmdb'));
+
+function meanJointError(a: Float32Array, b: Float32Array): number {
+  let s = 0;
+  for (let j = 0; j < JOINT_COUNT; j++) s += Math.hypot(a[3 * j] - b[3 * j], a[3 * j + 1] - b[3 * j + 1], a[3 * j + 2] - b[3 * j + 2]);
+  return s / JOINT_COUNT;
+}
+function maxDistFromHead(p: Float32Array): number {
+  let m = 0;
+  for (let j = 0; j < JOINT_COUNT; j++) {
+    m = Math.max(m, Math.hypot(p[3 * j] - p[3 * J.head], p[3 * j + 1] - p[3 * J.head + 1], p[3 * j + 2] - p[3 * J.head + 2]));
+  }
+  return m;
+}
+function rng(seed: number) {
+  let s = seed >>> 0;
+  return () => { s = (s * 1664525 + 1013904223) >>> 0; return s / 2 ** 32; };
+}
+
+describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () => {
+  it('a trial fed back with k = 1 and its own windows in the database reproduces its poses within 1 cm', () => {
+    const db = load('boxing');
+    const engine = createEngine(db, { params: { kLeft: 1, kRight: 1 } });
+    const clip = 0;
+    const c = db.meta.clips[clip];
+    engine.setBody({ height: db.meta.subjects[c.subject].height, armSpan: 0 });
+    // The frames that end one of this clip's own windows (at the captured speed).
+    const ends = new Set<number>();
+    for (let w = 0; w < db.windows; w++) if (db.windowClip[w] === clip && db.windowAug[w] === 1) ends.add(db.windowFrame[w]);
+    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), truth = new Float32Array(POSE_FLOATS);
+    let worst = 0, sum = 0, n = 0;
+    for (let f = 0; f < c.frames; f++) {
+      clipInputFrame(db, clip, f, input);
+      engine.solve(input, out);
+      if (!ends.has(f)) continue;
+      clipWorldPose(db, clip, f, truth);
+      const e = meanJointError(out, truth);
+      worst = Math.max(worst, e); sum += e; n++;
+    }
+    expect(n).toBeGreaterThan(100);
+    expect(sum / n).toBeLessThan(0.002);
+    expect(worst).toBeLessThan(0.01);
+  });
+
+  it('strength 0 is the IK avatar exactly, and strength moves the pose continuously towards CoolMoves', () => {
+    const db = load('basketball');
+    const ik = new IkSolver();
+    const a = createEngine(db, { params: { strength: 0 } });
+    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), ref = new Float32Array(POSE_FLOATS);
+    a.excludeClip(0);
+    for (let f = 0; f < 200; f++) {
+      clipInputFrame(db, 0, f, input);
+      a.solve(input, out);
+      ik.solve(input, ref);
+      expect(Array.from(out)).toEqual(Array.from(ref));
+    }
+    const half = createEngine(db, { params: { strength: 0.5 } });
+    const full = createEngine(db, { params: { strength: 1 } });
+    const ikOnly = createEngine(db, { params: { strength: 0 } });
+    const oh = new Float32Array(POSE_FLOATS), of = new Float32Array(POSE_FLOATS), oi = new Float32Array(POSE_FLOATS);
+    for (const e of [half, full, ikOnly]) e.excludeClip(0);
+    let dHalf = 0, dFull = 0;
+    for (let f = 0; f < 200; f++) {
+      clipInputFrame(db, 0, f, input);
+      half.solve(input, oh); full.solve(input, of); ikOnly.solve(input, oi);
+      dHalf += meanJointError(oh, oi); dFull += meanJointError(of, oi);
+    }
+    expect(dHalf).toBeGreaterThan(0);
+    expect(dHalf).toBeLessThan(dFull);
+  });
+
+  it('with nothing within the threshold the pose glides to the IK pose, without a jump', () => {
+    const db = load('basketball');
+    const engine = createEngine(db);
+    engine.excludeClip(0);
+    const ik = new IkSolver();
+    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), prev = new Float32Array(POSE_FLOATS), ref = new Float32Array(POSE_FLOATS);
+    for (let f = 0; f < 60; f++) { clipInputFrame(db, 0, f, input); engine.solve(input, out); ik.solve(input, ref); }
+    expect(meanJointError(out, ref)).toBeGreaterThan(0.01); // CoolMoves differs from IK while it matches
+    engine.setParams({ threshold: 1e-6 });
+    let biggestStep = 0;
+    prev.set(out);
+    for (let f = 60; f < 150; f++) {
+      clipInputFrame(db, 0, f, input);
+      engine.solve(input, out); ik.solve(input, ref);
+      // The body moves by the motion itself plus a bounded share of the gap to IK per frame.
+      biggestStep = Math.max(biggestStep, meanJointError(out, prev) - meanJointError(ref, prev) * 0);
+      prev.set(out);
+    }
+    expect(engine.accentuator.fallback).toBeGreaterThan(0.99);
+    expect(meanJointError(out, ref)).toBeLessThan(0.005);
+    expect(biggestStep).toBeLessThan(0.06);
+  });
+
+  it('is deterministic: two engines fed the same frames give bit-identical poses', () => {
+    const db = load('running');
+    const a = createEngine(db), b = createEngine(db);
+    const input = new Float64Array(INPUT_FLOATS), oa = new Float32Array(POSE_FLOATS), ob = new Float32Array(POSE_FLOATS);
+    for (let f = 0; f < db.meta.clips[1].frames; f++) {
+      clipInputFrame(db, 1, f, input);
+      a.solve(input, oa); b.solve(input, ob);
+      expect(oa).toEqual(ob);
+    }
+  });
+
+  it('survives NaN, Infinity, huge values, frozen and lost controllers, a 5 m teleport and a 1 s gap', () => {
+    const db = load('boxing');
+    const engine = createEngine(db);
+    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS);
+    const clipFrames = db.meta.clips[0].frames;
+    const check = (what: string) => {
+      expect(out.every(Number.isFinite), what).toBe(true);
+      expect(maxDistFromHead(out), what).toBeLessThan(3);
+    };
+    let t = 0;
+    for (let f = 0; f < 900; f++) {
+      clipInputFrame(db, 0, f % clipFrames, input);
+      t += 1 / 90;
+      input[IN_TIME] = t;
+      const phase = Math.floor(f / 100);
+      if (phase === 1) input[IN_LEFT_POS + (f % 3)] = NaN;
+      if (phase === 2) input[IN_RIGHT_POS] = f % 2 ? Infinity : -Infinity;
+      if (phase === 3) { input[IN_LEFT_POS] = 1e30; input[IN_HEAD_QUAT] = NaN; }
+      if (phase === 4) { input[IN_RIGHT_POS] = 0.3; input[IN_RIGHT_POS + 1] = 1.2; input[IN_RIGHT_POS + 2] = -0.2; } // frozen
+      if (phase === 5) { input[IN_LEFT_TRACKED] = 0; input[IN_LEFT_POS] = 0; input[IN_LEFT_POS + 1] = 0; input[IN_LEFT_POS + 2] = 0; }
+      if (phase === 6 && f % 100 >= 50) { input[IN_HEAD_POS] += 5; input[IN_LEFT_POS] += 5; input[IN_RIGHT_POS] += 5; }
+      if (phase === 7 && f % 100 === 50) { t += 1; input[IN_TIME] = t; }
+      if (phase === 8) { input[IN_LEFT_TRACKED] = 0; input[IN_RIGHT_TRACKED] = 0; }
+      engine.solve(input, out);
+      check(`frame ${f}, phase ${phase}`);
+    }
+  });
+
+  it('a property test over 100,000 random frames finds no NaN and no joint further than 3 m from the head', () => {
+    const db = load('basketball');
+    const engine = createEngine(db);
+    const rand = rng(42);
+    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS);
+    const pick = () => {
+      const r = rand();
+      if (r < 0.02) return NaN;
+      if (r < 0.03) return rand() < 0.5 ? Infinity : -Infinity;
+      if (r < 0.04) return (rand() - 0.5) * 1e12;
+      return (rand() - 0.5) * 4;
+    };
+    let t = 0, worst = 0;
+    for (let f = 0; f < 100_000; f++) {
+      t += rand() < 0.01 ? rand() * 2 : 1 / (72 + rand() * 48);
+      input[IN_TIME] = rand() < 0.005 ? NaN : t;
+      for (let i = 1; i < 22; i++) input[i] = pick();
+      input[IN_HEAD_POS + 1] = 1 + rand();
+      input[IN_LEFT_TRACKED] = rand() < 0.9 ? 1 : 0;
+      input[IN_RIGHT_TRACKED] = rand() < 0.9 ? 1 : 0;
+      engine.solve(input, out);
+      for (let i = 0; i < POSE_FLOATS; i++) if (!Number.isFinite(out[i])) throw new Error(`NaN at frame ${f}`);
+      worst = Math.max(worst, maxDistFromHead(out));
+    }
+    expect(worst).toBeLessThan(3);
+  });
+});
