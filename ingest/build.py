@@ -60,7 +60,10 @@ class Trial:
         return sum(b.end - b.start + 1 for b in self.broken if b.kind != "jump")
 
 
-def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping] | None = None) -> Trial:
+def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping] | None = None,
+                  source_name: str | None = None) -> Trial:
+    """Parse, map, clean, resample and score one trial. `source_name` is how META names the file
+    (its path under the source folder); the file name by default."""
     bvh = parse(path)
     m = detect(bvh, tables)
     first = 1 if drops_first_frame(bvh, m) else 0
@@ -87,7 +90,7 @@ def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping
     else:
         height, height_from = 0.0, "none"
     head_q_src = matrix_to_quat(can.head_rotation @ can.rest_basis)
-    tr = Trial(trial, Path(path).name, m.name, subject_id(bvh, m, trial), height, height_from, bvh.frames,
+    tr = Trial(trial, source_name or Path(path).name, m.name, subject_id(bvh, m, trial), height, height_from, bvh.frames,
                first == 1, floor, broken, [])
     pieces = []
     for a, b in segments:

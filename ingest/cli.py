@@ -91,7 +91,11 @@ def build_all(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path = 
         log(f"{spec.name}: {len(spec.trials)} trial(s), {len(spec.missing)} missing")
         trials = []
         for trial, path in spec.trials:
-            t = process_trial(path, trial, cfg, tables)
+            try:
+                rel = path.relative_to(source).as_posix()
+            except ValueError:
+                rel = path.name
+            t = process_trial(path, trial, cfg, tables, rel)
             trials.append(t)
             log(progress_line(t))
         results.append((spec, trials))
