@@ -1,0 +1,53 @@
+// Page entry (index.html). Reads the URL switches, installs the emulator first when asked (it must
+// own navigator.xr before three.js looks at it), then starts the app and publishes the test hooks.
+//   ?emulate=1    an emulated Meta Quest 3 (IWER) with keyboard/mouse control, so Enter VR works here
+//   ?spectator=1  third-person view of the avatars another tab of this browser is drawing
+//   ?db=NAME      start with that database (default: boxing)
+//   ?fps=N        ask the headset for N Hz when it offers it (default: 90, the databases' rate)
+//   ?aa=0         no antialiasing (software-rendered test browsers)
+import { App } from './app.ts';
+import type { EmulatorDriver } from './emulate.ts';
+
+const params = new URLSearchParams(location.search);
+const flag = (name: string): boolean => ['1', 'true', 'yes'].includes((params.get(name) ?? '').toLowerCase());
+const $ = <T extends HTMLElement>(id: string): T | null => document.getElementById(id) as T | null;
+
+async function main(): Promise<void> {
+  let emulator: EmulatorDriver | null = null;
+  const spectator = flag('spectator');
+  if (flag('emulate') && !spectator) {
+    const { installEmulator, EmulatorDriver, EMULATOR_HELP } = await import('./emulate.ts');
+    const device = installEmulator();
+    emulator = new EmulatorDriver(device);
+    const help = $('emulator-help');
+    if (help) { help.hidden = false; help.textContent = EMULATOR_HELP; }
+    (window as unknown as { __iwerDevice: unknown }).__iwerDevice = device;
+  }
+  document.body.classList.toggle('spectator', spectator);
+  const app = new App({
+    container: $('app')!,
+    spectator,
+    emulator,
+    fps: Number(params.get('fps') ?? 0) || 0,
+    db: params.get('db'),
+    antialias: params.get('aa') !== '0',
+    dom: { enterVr: $<HTMLButtonElement>('enter-vr'), status: $('status'), debug: $('debug'), licence: $('licence') },
+  });
+  // Test hooks: the live state object and read-only views, plus the two recovery hooks.
+  (window as unknown as { __coolmoves: unknown }).__coolmoves = {
+    state: app.state,
+    snapshot: () => app.snapshot(),
+    panelItems: () => app.panelItems(),
+    panelPoint: (id: string, u: number) => app.panelPoint(id, u),
+    mirrorRects: () => app.mirrorRects(),
+    crashWorker: () => app.crashWorker(),
+    killWorker: () => app.killWorker(),
+  };
+  await app.start();
+}
+
+main().catch((e) => {
+  console.error(e);
+  const st = $('status');
+  if (st) st.textContent = `Could not start: ${(e as Error).message}`;
+});

@@ -1,0 +1,267 @@
+// The in-headset panel: a CanvasTexture on a plane, used with the controllers' rays (and a mouse on
+// the desktop). The canvas is redrawn only when something on it changes (a setting, the engine's
+// status, a hover), never every frame. Hits are a ray–plane intersection in the panel's local frame
+// turned into canvas pixels, tested against the item rectangles of the last layout.
+import * as THREE from 'three';
+import type { DbEntry, Settings } from './settings.ts';
+import { attributionLine, needsAttribution } from './settings.ts';
+
+export type PanelHand = 'left' | 'right' | 'mouse';
+
+export interface PanelItem {
+  id: string;
+  label: string;
+  /** Canvas pixels. */
+  x: number; y: number; w: number; h: number;
+  kind: 'button' | 'slider';
+  active: boolean;
+  enabled: boolean;
+}
+
+export interface StatusLine { text: string; tone: 'ok' | 'info' | 'warn' | 'error' }
+
+export interface PanelView {
+  settings: Settings;
+  databases: DbEntry[];
+  status: StatusLine[];
+}
+
+export interface PanelHit {
+  item: PanelItem;
+  /** Position within the item, 0…1 left to right (sliders read it). */
+  u: number;
+  distance: number;
+}
+
+const PX_W = 800, PX_H = 1280;
+const STYLE_COLS = 3, STYLE_ROWS = 4, STYLES_PER_PAGE = STYLE_COLS * STYLE_ROWS;
+const HOVER_COLORS: Record<PanelHand, string> = { left: '#4fd6ff', right: '#ffd54f', mouse: '#ff9de2' };
+
+const _inv = new THREE.Matrix4();
+const _o = new THREE.Vector3();
+const _d = new THREE.Vector3();
+
+export class Panel {
+  readonly mesh: THREE.Mesh;
+  readonly widthM: number;
+  readonly heightM: number;
+  items: PanelItem[] = [];
+  private readonly canvas: HTMLCanvasElement;
+  private readonly ctx: CanvasRenderingContext2D;
+  private readonly texture: THREE.CanvasTexture;
+  private readonly hover: Record<PanelHand, string | null> = { left: null, right: null, mouse: null };
+  private view: PanelView | null = null;
+  private dirty = true;
+
+  constructor(widthM = 0.5) {
+    this.widthM = widthM;
+    this.heightM = widthM * PX_H / PX_W;
+    this.canvas = document.createElement('canvas');
+    this.canvas.width = PX_W; this.canvas.height = PX_H;
+    this.ctx = this.canvas.getContext('2d')!;
+    this.texture = new THREE.CanvasTexture(this.canvas);
+    this.texture.colorSpace = THREE.SRGBColorSpace;
+    this.texture.anisotropy = 4;
+    this.mesh = new THREE.Mesh(
+      new THREE.PlaneGeometry(this.widthM, this.heightM),
+      new THREE.MeshBasicMaterial({ map: this.texture, toneMapped: false }),
+    );
+    this.mesh.name = 'panel';
+  }
+
+  setView(view: PanelView): void { this.view = view; this.dirty = true; }
+
+  setHover(hand: PanelHand, id: string | null): void {
+    if (this.hover[hand] !== id) { this.hover[hand] = id; this.dirty = true; }
+  }
+
+  hovered(hand: PanelHand): string | null { return this.hover[hand]; }
+
+  /** Redraws the canvas if anything changed since the last call. */
+  refresh(): void {
+    if (!this.dirty || !this.view) return;
+    this.dirty = false;
+    this.items = layout(this.view);
+    draw(this.ctx, this.view, this.items, this.hover);
+    this.texture.needsUpdate = true;
+  }
+
+  /** Ray (world origin + unit direction) against the panel. */
+  hit(origin: THREE.Vector3, dir: THREE.Vector3): PanelHit | null {
+    if (!this.mesh.visible) return null;
+    this.mesh.updateWorldMatrix(true, false);
+    _inv.copy(this.mesh.matrixWorld).invert();
+    _o.copy(origin).applyMatrix4(_inv);
+    _d.copy(dir).transformDirection(_inv);
+    if (Math.abs(_d.z) < 1e-6) return null;
+    const t = -_o.z / _d.z;
+    if (t <= 0) return null;
+    const lx = _o.x + _d.x * t, ly = _o.y + _d.y * t;
+    const px = (lx / this.widthM + 0.5) * PX_W, py = (0.5 - ly / this.heightM) * PX_H;
+    if (px < 0 || px > PX_W || py < 0 || py > PX_H) return null;
+    // t is in local units; the panel is not scaled, so it is also metres.
+    for (const item of this.items) {
+      if (item.enabled && px >= item.x && px <= item.x + item.w && py >= item.y && py <= item.y + item.h) {
+        return { item, u: (px - item.x) / item.w, distance: t };
+      }
+    }
+    return { item: PANEL_BACKGROUND, u: 0, distance: t };
+  }
+
+  /** World position of an item's centre (or of (u, 0.5) within it). */
+  itemWorld(id: string, out: THREE.Vector3, u = 0.5): THREE.Vector3 | null {
+    const it = this.items.find((i) => i.id === id);
+    if (!it) return null;
+    const px = it.x + it.w * u, py = it.y + it.h / 2;
+    out.set((px / PX_W - 0.5) * this.widthM, (0.5 - py / PX_H) * this.heightM, 0);
+    this.mesh.updateWorldMatrix(true, false);
+    return out.applyMatrix4(this.mesh.matrixWorld);
+  }
+}
+
+/** Hitting the panel but no item: stops the ray there, does nothing on select. */
+export const PANEL_BACKGROUND: PanelItem = { id: '', label: '', x: 0, y: 0, w: 0, h: 0, kind: 'button', active: false, enabled: true };
+
+// ---- layout ----
+
+function layout(view: PanelView): PanelItem[] {
+  const s = view.settings;
+  const items: PanelItem[] = [];
+  const M = 30, W = PX_W - 2 * M;
+  const button = (id: string, label: string, x: number, y: number, w: number, h: number, active: boolean, enabled = true): void => {
+    items.push({ id, label, x, y, w, h, kind: 'button', active, enabled });
+  };
+  const row = (y: number, h: number, entries: Array<[string, string, boolean]>, cols = entries.length): void => {
+    const gap = 12, w = (W - gap * (cols - 1)) / cols;
+    entries.forEach(([id, label, active], i) => button(id, label, M + (i % cols) * (w + gap), y + Math.floor(i / cols) * (h + gap), w, h, active));
+  };
+
+  let y = 96;
+  const activities = view.databases.filter((d) => d.kind === 'activity');
+  const styles = view.databases.filter((d) => d.kind === 'style');
+  y += 40;
+  const actCols = Math.min(4, Math.max(1, activities.length));
+  row(y, 64, activities.map((d) => [`db:${d.name}`, d.name, s.database === d.name]), actCols);
+  y += Math.max(1, Math.ceil(activities.length / actCols)) * 76 + 46;
+
+  const pages = Math.max(1, Math.ceil(styles.length / STYLES_PER_PAGE));
+  const page = Math.min(Math.max(0, s.stylePage), pages - 1);
+  const shown = styles.slice(page * STYLES_PER_PAGE, (page + 1) * STYLES_PER_PAGE);
+  row(y, 56, shown.map((d) => [`db:${d.name}`, d.style ? `${d.activity} ${d.style}` : d.name, s.database === d.name]), STYLE_COLS);
+  const styleRows = pages > 1 ? STYLE_ROWS : Math.ceil(shown.length / STYLE_COLS);
+  if (pages > 1) {
+    button('style:prev', '◀', M, y + styleRows * 68, 80, 44, false, page > 0);
+    button('style:next', '▶', PX_W - M - 80, y + styleRows * 68, 80, 44, false, page < pages - 1);
+  }
+  if (styleRows > 0) y += styleRows * 68 + (pages > 1 ? 56 : 0) + 40;
+
+  row(y, 64, [['avatars:both', 'Both', s.avatars === 'both'], ['avatars:coolmoves', 'CoolMoves', s.avatars === 'coolmoves'], ['avatars:ik', 'IK', s.avatars === 'ik']]);
+  y += 64 + 16;
+  row(y, 64, [['toggle:legs', 'Legs', s.legs], ['toggle:mirror', 'Mirror', s.mirror], ['toggle:debug', 'Debug', s.debug]]);
+  y += 64 + 56;
+  items.push({ id: 'slider:strength', label: 'strength', x: M, y, w: W, h: 56, kind: 'slider', active: false, enabled: true });
+  y += 56 + 24;
+  button('calibrate', 'Calibrate height: stand straight, press', M, y, W, 66, false);
+  return items;
+}
+
+// ---- drawing ----
+
+const TONE: Record<StatusLine['tone'], string> = { ok: '#9be29b', info: '#d8d8d8', warn: '#ffd27a', error: '#ff7b7b' };
+
+function draw(ctx: CanvasRenderingContext2D, view: PanelView, items: PanelItem[], hover: Record<PanelHand, string | null>): void {
+  const s = view.settings;
+  ctx.fillStyle = '#1b1f27';
+  ctx.fillRect(0, 0, PX_W, PX_H);
+  ctx.strokeStyle = '#3a4150'; ctx.lineWidth = 6;
+  ctx.strokeRect(3, 3, PX_W - 6, PX_H - 6);
+  ctx.textBaseline = 'middle';
+  ctx.fillStyle = '#ffffff';
+  ctx.font = 'bold 44px sans-serif';
+  ctx.textAlign = 'left';
+  ctx.fillText('CoolMoves XR', 30, 50);
+  ctx.font = '24px sans-serif';
+  ctx.fillStyle = '#9aa4b5';
+  ctx.textAlign = 'right';
+  ctx.fillText('point + trigger / pinch', PX_W - 30, 54);
+
+  const label = (text: string, y: number): void => {
+    ctx.textAlign = 'left'; ctx.font = '26px sans-serif'; ctx.fillStyle = '#9aa4b5'; ctx.fillText(text, 30, y);
+  };
+  const first = (prefix: string): PanelItem | undefined => items.find((i) => i.id.startsWith(prefix));
+  const firstDb = items.find((i) => i.id.startsWith('db:'));
+  if (firstDb) label('Activity', firstDb.y - 24); else label('Activity: loading the database list…', 120);
+  const styleItems = items.filter((i) => i.id.startsWith('db:') && view.databases.find((d) => `db:${d.name}` === i.id)?.kind === 'style');
+  if (styleItems.length) label('Walking / running style', styleItems[0].y - 24);
+  const av = first('avatars:'); if (av) label('Avatars  (CoolMoves blue, IK white)', av.y - 24);
+  const sl = first('slider:');
+  if (sl) label(`Accentuation strength  ${s.strength.toFixed(2)}`, sl.y - 24);
+
+  for (const it of items) {
+    const hovered = (Object.keys(hover) as PanelHand[]).filter((h) => hover[h] === it.id);
+    if (it.kind === 'slider') {
+      ctx.fillStyle = '#2c3340';
+      roundRect(ctx, it.x, it.y + it.h / 2 - 10, it.w, 20, 10); ctx.fill();
+      ctx.fillStyle = '#2f74ff';
+      roundRect(ctx, it.x, it.y + it.h / 2 - 10, it.w * s.strength, 20, 10); ctx.fill();
+      ctx.beginPath(); ctx.arc(it.x + it.w * s.strength, it.y + it.h / 2, 24, 0, Math.PI * 2);
+      ctx.fillStyle = '#ffffff'; ctx.fill();
+    } else {
+      ctx.fillStyle = !it.enabled ? '#20242c' : it.active ? '#2f74ff' : '#2c3340';
+      roundRect(ctx, it.x, it.y, it.w, it.h, 12); ctx.fill();
+      ctx.fillStyle = it.enabled ? '#ffffff' : '#59606c';
+      ctx.textAlign = 'center';
+      ctx.font = `${it.h > 60 ? 28 : 24}px sans-serif`;
+      ctx.fillText(fit(ctx, it.label, it.w - 16), it.x + it.w / 2, it.y + it.h / 2 + 1);
+    }
+    hovered.forEach((h, k) => {
+      ctx.strokeStyle = HOVER_COLORS[h]; ctx.lineWidth = 5;
+      roundRect(ctx, it.x - 4 - 5 * k, it.y - 4 - 5 * k, it.w + 8 + 10 * k, it.h + 8 + 10 * k, 14); ctx.stroke();
+    });
+  }
+
+  const cal = first('calibrate');
+  let y = (cal ? cal.y + cal.h : 900) + 40;
+  ctx.textAlign = 'left';
+  ctx.font = '24px sans-serif';
+  ctx.fillStyle = '#9aa4b5';
+  ctx.fillText(`Height ${s.height.toFixed(2)} m`, 30, y);
+  y += 38;
+  for (const line of view.status) {
+    ctx.fillStyle = TONE[line.tone];
+    for (const l of wrap(ctx, line.text, PX_W - 60)) { if (y > PX_H - 70) break; ctx.fillText(l, 30, y); y += 32; }
+  }
+  const db = view.databases.find((d) => d.name === s.database);
+  if (db && needsAttribution(db)) {
+    ctx.font = '20px sans-serif'; ctx.fillStyle = '#c8c8c8';
+    const lines = wrap(ctx, attributionLine(db), PX_W - 60);
+    let ly = PX_H - 24 - 26 * (lines.length - 1);
+    for (const l of lines) { ctx.fillText(l, 30, ly); ly += 26; }
+  }
+}
+
+function roundRect(ctx: CanvasRenderingContext2D, x: number, y: number, w: number, h: number, r: number): void {
+  ctx.beginPath();
+  ctx.roundRect(x, y, Math.max(0, w), h, Math.min(r, h / 2));
+}
+
+function fit(ctx: CanvasRenderingContext2D, text: string, w: number): string {
+  if (ctx.measureText(text).width <= w) return text;
+  let t = text;
+  while (t.length > 1 && ctx.measureText(t + '…').width > w) t = t.slice(0, -1);
+  return t + '…';
+}
+
+function wrap(ctx: CanvasRenderingContext2D, text: string, w: number): string[] {
+  const words = text.split(/\s+/);
+  const out: string[] = [];
+  let line = '';
+  for (const word of words) {
+    const t = line ? `${line} ${word}` : word;
+    if (ctx.measureText(t).width > w && line) { out.push(line); line = word; } else line = t;
+  }
+  if (line) out.push(line);
+  return out;
+}
+
+export const PANEL_PIXELS = { width: PX_W, height: PX_H, stylesPerPage: STYLES_PER_PAGE } as const;

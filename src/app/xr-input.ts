@@ -1,0 +1,157 @@
+// XR poses → the engine's input frame (src/engine/types.ts, Float64Array(INPUT_FLOATS)).
+//
+// The solvers and the motion databases speak in skeleton joints, not in devices: the database's
+// "head" is the base of the skull and its "hand" is the wrist (docs/motiondb-format.md, Coordinates).
+// So the headset's viewer pose (the point between the eyes) and the controllers' poses are moved
+// onto those joints here, once, before anything else sees them. The offsets are fixed, in each
+// device's own frame, and documented in docs/app.md:
+//
+//   head joint  = eyes  + R_head · (0, −0.09, +0.08)   9 cm down, 8 cm back (base of the skull)
+//   wrist       = grip  + R_grip · (0, +0.035, +0.055) ≈ 6.5 cm behind the fist, along the forearm
+//   wrist       = ray   + R_ray  · (0, −0.03, +0.11)   when the browser gives no grip space
+//   wrist       = the hand-tracking 'wrist' joint, as is, when the input source is a tracked hand
+//
+// WebXR's grip space has its origin at the centroid of the closed fist, −Z along the controller's
+// handle towards the thumb, +X out of the palm's back (right hand) and +Y towards the wrist. The
+// wrist therefore sits behind and "above" the fist in that frame; for IWER's Quest Touch Plus the
+// grip offset puts that point 11.3 cm behind and 3 cm below the target-ray origin, which is also
+// the target-ray fallback above.
+//
+// The hand's orientation in the input frame is always the grip frame's (the IK's elbow hint reads
+// the forearm direction in it): a target-ray pose is turned by RAY_TO_GRIP_PITCH about its X axis
+// (IWER's Quest Touch grip offset is 45°), a hand-tracking wrist joint (−Z to the fingers, +Z up the
+// forearm) by WRIST_TO_GRIP_PITCH, so its forearm axis lands on the grip frame's (0, 0.537, 0.844).
+//
+// This module is plain math (no three.js, no DOM) so the same code runs in the page and in Node.
+import {
+  IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_QUAT, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_QUAT,
+  IN_RIGHT_TRACKED, IN_TIME,
+} from '../engine/types.ts';
+
+/** Eyes → base of the skull, in the head's frame (x right, y up, −z forward). Metres. */
+export const EYES_TO_HEAD_JOINT: readonly [number, number, number] = [0, -0.09, 0.08];
+/** Grip (fist centroid) → wrist, in the grip frame. Metres. */
+export const GRIP_TO_WRIST: readonly [number, number, number] = [0, 0.035, 0.055];
+/** Target-ray origin → wrist, in the target-ray frame, for input sources with no grip space. Metres. */
+export const RAY_TO_WRIST: readonly [number, number, number] = [0, -0.03, 0.11];
+/** Rotation about X taking a target-ray orientation to the grip's (radians). */
+export const RAY_TO_GRIP_PITCH = Math.PI / 4;
+/** Rotation about X taking a hand-tracking wrist joint's orientation to the grip's (radians). */
+export const WRIST_TO_GRIP_PITCH = Math.atan2(0.035, 0.055);
+/** Standing height = head (eye) height above the floor + this (eyes to the crown). Metres. */
+export const CROWN_ABOVE_EYES = 0.1;
+
+/** Which of a hand's spaces a pose came from; decides the offset to the wrist. */
+export const HandSource = { None: 0, Grip: 1, TargetRay: 2, Joint: 3 } as const;
+export type HandSource = (typeof HandSource)[keyof typeof HandSource];
+
+/**
+ * Rotates v by the unit quaternion q (x, y, z, w) and adds it to p: out = p + q·v·q⁻¹.
+ * out may alias p. Written out so the per-frame path allocates nothing.
+ */
+export function offsetByQuat(
+  out: Float64Array | Float32Array | number[], o: number,
+  px: number, py: number, pz: number,
+  qx: number, qy: number, qz: number, qw: number,
+  vx: number, vy: number, vz: number,
+): void {
+  // t = 2 · (q.xyz × v); v' = v + w·t + q.xyz × t
+  const tx = 2 * (qy * vz - qz * vy);
+  const ty = 2 * (qz * vx - qx * vz);
+  const tz = 2 * (qx * vy - qy * vx);
+  out[o] = px + vx + qw * tx + (qy * tz - qz * ty);
+  out[o + 1] = py + vy + qw * ty + (qz * tx - qx * tz);
+  out[o + 2] = pz + vz + qw * tz + (qx * ty - qy * tx);
+}
+
+/** Minimal structural view of a WebXR rigid transform, so Node tests can pass plain objects. */
+export interface PoseLike {
+  transform: {
+    position: { x: number; y: number; z: number };
+    orientation: { x: number; y: number; z: number; w: number };
+  };
+  emulatedPosition?: boolean;
+}
+
+/** Writes the time (seconds) and the head joint from the viewer pose. */
+export function writeHead(frame: Float64Array, timeSeconds: number, viewer: PoseLike): void {
+  const p = viewer.transform.position, q = viewer.transform.orientation;
+  frame[IN_TIME] = timeSeconds;
+  offsetByQuat(frame, IN_HEAD_POS, p.x, p.y, p.z, q.x, q.y, q.z, q.w,
+    EYES_TO_HEAD_JOINT[0], EYES_TO_HEAD_JOINT[1], EYES_TO_HEAD_JOINT[2]);
+  frame[IN_HEAD_QUAT] = q.x; frame[IN_HEAD_QUAT + 1] = q.y; frame[IN_HEAD_QUAT + 2] = q.z; frame[IN_HEAD_QUAT + 3] = q.w;
+}
+
+/**
+ * Writes one hand's wrist from a pose of the given kind, or marks it untracked.
+ * An untracked hand keeps its last written position and orientation (the solvers see the flag and
+ * decide what to do; the numbers stay finite and plausible rather than jumping to the origin).
+ * A pose whose position is only emulated (an IMU-only controller that lost optical tracking, which
+ * drifts) counts as lost.
+ */
+export function writeHand(frame: Float64Array, side: 'left' | 'right', pose: PoseLike | null | undefined, kind: HandSource): void {
+  const posAt = side === 'left' ? IN_LEFT_POS : IN_RIGHT_POS;
+  const quatAt = side === 'left' ? IN_LEFT_QUAT : IN_RIGHT_QUAT;
+  const flagAt = side === 'left' ? IN_LEFT_TRACKED : IN_RIGHT_TRACKED;
+  if (!pose || pose.emulatedPosition || kind === HandSource.None) { frame[flagAt] = 0; return; }
+  const p = pose.transform.position, q = pose.transform.orientation;
+  const v = kind === HandSource.Grip ? GRIP_TO_WRIST : kind === HandSource.TargetRay ? RAY_TO_WRIST : null;
+  if (v) offsetByQuat(frame, posAt, p.x, p.y, p.z, q.x, q.y, q.z, q.w, v[0], v[1], v[2]);
+  else { frame[posAt] = p.x; frame[posAt + 1] = p.y; frame[posAt + 2] = p.z; }
+  const pitch = kind === HandSource.TargetRay ? RAY_TO_GRIP_PITCH : kind === HandSource.Joint ? WRIST_TO_GRIP_PITCH : 0;
+  if (pitch === 0) {
+    frame[quatAt] = q.x; frame[quatAt + 1] = q.y; frame[quatAt + 2] = q.z; frame[quatAt + 3] = q.w;
+  } else {
+    // q · R_x(pitch)
+    const rx = Math.sin(pitch / 2), rw = Math.cos(pitch / 2);
+    frame[quatAt] = q.w * rx + q.x * rw;
+    frame[quatAt + 1] = q.y * rw + q.z * rx;
+    frame[quatAt + 2] = q.z * rw - q.y * rx;
+    frame[quatAt + 3] = q.w * rw - q.x * rx;
+  }
+  frame[flagAt] = 1;
+}
+
+/** Standing height from the eye height measured while the user stands straight. */
+export function heightFromEyes(eyeY: number): number {
+  return eyeY + CROWN_ABOVE_EYES;
+}
+
+/** True when every number of the frame is finite. */
+export function frameIsFinite(frame: Float64Array): boolean {
+  for (let i = 0; i < frame.length; i++) if (!Number.isFinite(frame[i])) return false;
+  return true;
+}
+
+/**
+ * Measures the real display rate from successive frame timestamps (ms), robust to the odd dropped
+ * frame: an exponential average of the frame interval, ignoring gaps over 250 ms (session paused).
+ */
+export class RateMeter {
+  private last = -1;
+  private avgMs = 0;
+  /** Frames per second, 0 until two frames were seen. */
+  get hz(): number { return this.avgMs > 0 ? 1000 / this.avgMs : 0; }
+  reset(): void { this.last = -1; this.avgMs = 0; }
+  tick(tMs: number): void {
+    if (this.last >= 0) {
+      const dt = tMs - this.last;
+      if (dt > 0 && dt < 250) this.avgMs = this.avgMs === 0 ? dt : this.avgMs + 0.05 * (dt - this.avgMs);
+    }
+    this.last = tMs;
+  }
+}
+
+/**
+ * The frame rate to ask a device for. The databases are sampled at 90 Hz and the paper ran at 90 Hz,
+ * so 90 is preferred; otherwise the highest rate up to 120, otherwise whatever is offered.
+ * `wanted` (e.g. from ?fps=) wins when the device supports it.
+ */
+export function chooseFrameRate(supported: ArrayLike<number> | null | undefined, wanted = 0): number | null {
+  if (!supported || supported.length === 0) return null;
+  const rates = Array.from(supported);
+  if (wanted > 0 && rates.includes(wanted)) return wanted;
+  if (rates.includes(90)) return 90;
+  const upTo120 = rates.filter((r) => r <= 120);
+  return upTo120.length ? Math.max(...upTo120) : Math.max(...rates);
+}
