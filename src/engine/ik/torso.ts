@@ -1,0 +1,167 @@
+// Spine, chest and pelvis from the head, VRIK-style: the head joint is where the headset says; the neck,
+// chest, spine and pelvis hang below it, each segment turned by a rotation built from
+//   - the body yaw (filtered head yaw, see body-yaw.ts) plus a share of the head's twist relative to it
+//     (neck most, pelvis none: the spine twists, the hips stay with the feet);
+//   - a lean: the spine leans towards where the head is over the feet (the head moved off the support →
+//     most of the offset is a lean, the rest moves the pelvis), forward when crouching, and further forward
+//     when the pelvis would otherwise sink below its lowest height;
+//   - the chest takes a little of the head's pitch and roll, the neck half way between chest and head.
+// Positions come from walking DOWN from the head by the rotated rest offsets, so every spine bone keeps
+// its exact rest length and the pelvis simply ends where the chain puts it: crouch and the pelvis
+// follows the head down (the legs then bend to reach the planted feet).
+import { J } from '../skeleton.ts';
+import { clamp, qfromTo, qfromYaw, qmul, qrotateXYZ, smoothstep, wrapAngle } from './math.ts';
+
+export interface TorsoOptions {
+  /** Share of the head's horizontal offset from the feet taken up by leaning (the rest moves the pelvis). */
+  supportLean: number;
+  /** Forward lean when deeply crouched, radians. */
+  crouchLean: number;
+  /** Largest lean from the two above, radians. */
+  maxLean: number;
+  /** Lowest pelvis height as a fraction of body height; below it the spine bends forward instead. */
+  minHipsHeight: number;
+  /** Share of the head's pitch and roll the chest takes. */
+  chestFollowsHead: number;
+  /** Share of the head–body yaw difference each segment takes (the spine's twist). */
+  twistSpine: number;
+  twistChest: number;
+  twistNeck: number;
+  /** The head's tilt from vertical that the neck follows at most, radians (an upside-down head cannot fold the neck). */
+  maxHeadTilt: number;
+}
+
+const DEG = Math.PI / 180;
+
+export const DEFAULT_TORSO: TorsoOptions = {
+  supportLean: 0.65,
+  crouchLean: 35 * DEG,
+  maxLean: 60 * DEG,
+  minHipsHeight: 0.16,
+  chestFollowsHead: 0.2,
+  twistSpine: 0.15,
+  twistChest: 0.35,
+  twistNeck: 0.7,
+  maxHeadTilt: 75 * DEG,
+};
+
+/** Offsets of the segment rotations in Torso.q (4 floats each). */
+export const SEG_PELVIS = 0;
+export const SEG_SPINE = 4;
+export const SEG_CHEST = 8;
+export const SEG_NECK = 12;
+
+const Y_AXIS = Float64Array.of(0, 1, 0);
+
+// Relative lean of the segments (the lumbar spine bends least), applied to the overall lean.
+const W_PELVIS = 0.8, W_SPINE = 1.0, W_CHEST = 1.15;
+
+export class Torso {
+  readonly opts: TorsoOptions;
+  /** World rotation of each segment: pelvis, spine, chest, neck (see SEG_*), from the last solve. */
+  readonly q = new Float64Array(16);
+  private readonly tmp = new Float64Array(8);
+
+  constructor(opts: Partial<TorsoOptions> = {}) {
+    this.opts = { ...DEFAULT_TORSO, ...opts };
+  }
+
+  /**
+   * Writes hips, spine, chest, neck, both shoulders and both upper legs into `pose`, whose head joint must
+   * already hold the head position. `off` holds the rest offsets (proportions.ts restOffsets), `headQ`
+   * the head orientation (unit), `spineLength` the summed rest lengths hips → head.
+   */
+  solve(
+    pose: Float64Array, off: Float64Array, headQ: Float64Array, hqo: number,
+    bodyYaw: number, headYaw: number, supportX: number, supportZ: number,
+    standingHeadY: number, spineLength: number, minHipsY: number,
+  ): void {
+    const o = this.opts, q = this.q, tmp = this.tmp;
+    const hx = pose[3 * J.head], hy = pose[3 * J.head + 1], hz = pose[3 * J.head + 2];
+    const fbx = -Math.sin(bodyYaw), fbz = -Math.cos(bodyYaw);
+    const sinMax = Math.sin(o.maxLean);
+
+    // Lean towards the head's offset over the support.
+    let lx = ((hx - supportX) * o.supportLean) / spineLength, lz = ((hz - supportZ) * o.supportLean) / spineLength;
+    let n = Math.hypot(lx, lz);
+    if (n > sinMax) { lx *= sinMax / n; lz *= sinMax / n; }
+    // Crouching leans forward (a squat keeps the centre of mass over the feet).
+    const drop = (standingHeadY - hy) / standingHeadY;
+    const c = Math.sin(o.crouchLean) * smoothstep(0.08, 0.45, drop);
+    lx += fbx * c; lz += fbz * c;
+    n = Math.hypot(lx, lz);
+    if (n > sinMax) { lx *= sinMax / n; lz *= sinMax / n; n = sinMax; }
+    // Keep the pelvis above its lowest height: a spine of length L leaning by θ spans L·cos θ vertically.
+    const cosNeed = (hy - minHipsY) / spineLength;
+    if (cosNeed < Math.sqrt(1 - n * n)) {
+      const cosT = clamp(cosNeed, Math.cos(85 * DEG), 1), sinT = Math.sqrt(1 - cosT * cosT);
+      if (n > 1e-6) { lx *= sinT / n; lz *= sinT / n; } else { lx = fbx * sinT; lz = fbz * sinT; }
+    }
+
+    // The head's up vector, its tilt clamped so an upside-down head cannot fold the neck back on itself.
+    const qx = headQ[hqo], qy = headQ[hqo + 1], qz = headQ[hqo + 2], qw = headQ[hqo + 3];
+    let ux = 2 * (qx * qy - qw * qz), uy = 1 - 2 * (qx * qx + qz * qz), uz = 2 * (qy * qz + qw * qx);
+    const cosTilt = Math.cos(o.maxHeadTilt);
+    if (uy < cosTilt) {
+      const sinTilt = Math.sin(o.maxHeadTilt), hl = Math.hypot(ux, uz);
+      if (hl > 1e-6) { ux *= sinTilt / hl; uz *= sinTilt / hl; } else { ux = fbx * sinTilt; uz = fbz * sinTilt; }
+      uy = cosTilt;
+    }
+
+    const twist = clamp(wrapAngle(headYaw - bodyYaw), -Math.PI / 2, Math.PI / 2);
+    this.segment(SEG_PELVIS, W_PELVIS * lx, W_PELVIS * lz, bodyYaw);
+    this.segment(SEG_SPINE, W_SPINE * lx, W_SPINE * lz, bodyYaw + o.twistSpine * twist);
+    const cux = W_CHEST * lx + o.chestFollowsHead * ux, cuz = W_CHEST * lz + o.chestFollowsHead * uz;
+    this.segment(SEG_CHEST, cux, cuz, bodyYaw + o.twistChest * twist);
+    // Neck: half way between the chest's up and the head's up.
+    qrotateXYZ(tmp, 0, q, SEG_CHEST, 0, 1, 0);
+    let nx = tmp[0] + ux, ny = tmp[1] + uy, nz = tmp[2] + uz;
+    const nl = Math.hypot(nx, ny, nz);
+    if (nl > 1e-6) { nx /= nl; ny /= nl; nz /= nl; } else { nx = tmp[0]; ny = tmp[1]; nz = tmp[2]; }
+    this.segmentUp(SEG_NECK, nx, ny, nz, bodyYaw + o.twistNeck * twist);
+
+    // Walk down from the head: each joint = child − (parent segment rotation · child's rest offset).
+    this.below(pose, off, J.neck, J.head, SEG_NECK);
+    this.below(pose, off, J.chest, J.neck, SEG_CHEST);
+    this.below(pose, off, J.spine, J.chest, SEG_SPINE);
+    this.below(pose, off, J.hips, J.spine, SEG_PELVIS);
+    // And out to the shoulders and hip joints.
+    this.above(pose, off, J.leftShoulder, J.chest, SEG_CHEST);
+    this.above(pose, off, J.rightShoulder, J.chest, SEG_CHEST);
+    this.above(pose, off, J.leftUpperLeg, J.hips, SEG_PELVIS);
+    this.above(pose, off, J.rightUpperLeg, J.hips, SEG_PELVIS);
+  }
+
+  /** Segment rotation: tilt world up to (lx, √(1−l²), lz), then yaw. */
+  private segment(at: number, lx: number, lz: number, yaw: number): void {
+    let n = Math.hypot(lx, lz);
+    if (n > 0.995) { lx *= 0.995 / n; lz *= 0.995 / n; n = 0.995; }
+    this.segmentUp(at, lx, Math.sqrt(1 - n * n), lz, yaw);
+  }
+
+  private segmentUp(at: number, ux: number, uy: number, uz: number, yaw: number): void {
+    const q = this.q, tmp = this.tmp;
+    tmp[0] = ux; tmp[1] = uy; tmp[2] = uz;
+    qfromTo(q, at, Y_AXIS, 0, tmp, 0);
+    qfromYaw(tmp, 4, yaw);
+    qmul(q, at, q, at, tmp, 4);
+  }
+
+  /** pose[parent] = pose[child] − R_seg · off[child] */
+  private below(pose: Float64Array, off: Float64Array, parent: number, child: number, seg: number): void {
+    const t = this.tmp;
+    qrotateXYZ(t, 0, this.q, seg, off[3 * child], off[3 * child + 1], off[3 * child + 2]);
+    pose[3 * parent] = pose[3 * child] - t[0];
+    pose[3 * parent + 1] = pose[3 * child + 1] - t[1];
+    pose[3 * parent + 2] = pose[3 * child + 2] - t[2];
+  }
+
+  /** pose[child] = pose[parent] + R_seg · off[child] */
+  private above(pose: Float64Array, off: Float64Array, child: number, parent: number, seg: number): void {
+    const t = this.tmp;
+    qrotateXYZ(t, 0, this.q, seg, off[3 * child], off[3 * child + 1], off[3 * child + 2]);
+    pose[3 * child] = pose[3 * parent] + t[0];
+    pose[3 * child + 1] = pose[3 * parent + 1] + t[1];
+    pose[3 * child + 2] = pose[3 * parent + 2] + t[2];
+  }
+}
