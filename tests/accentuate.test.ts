@@ -99,11 +99,11 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     engine.setParams({ threshold: 1e-6 });
     let biggestStep = 0;
     prev.set(out);
-    for (let f = 60; f < 150; f++) {
+    for (let f = 60; f < 200; f++) {
       clipInputFrame(db, 0, f, input);
       engine.solve(input, out); ik.solve(input, ref);
-      // The body moves by the motion itself plus a bounded share of the gap to IK per frame.
-      biggestStep = Math.max(biggestStep, meanJointError(out, prev) - meanJointError(ref, prev) * 0);
+      // The body moves by the motion itself plus a bounded share of the gap to IK per frame: no jump.
+      biggestStep = Math.max(biggestStep, meanJointError(out, prev));
       prev.set(out);
     }
     expect(engine.accentuator.fallback).toBeGreaterThan(0.99);

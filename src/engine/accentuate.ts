@@ -8,7 +8,7 @@ import {
   IN_HEAD_POS, IN_LEFT_POS, IN_RIGHT_POS, IN_TIME, IN_LEFT_TRACKED, IN_RIGHT_TRACKED,
   DEFAULT_BODY, type BodyCalibration, type PoseSolver,
 } from './types.ts';
-import { J, JOINT_COUNT, LEFT_ARM, RIGHT_ARM, POSE_FLOATS } from './skeleton.ts';
+import { J, JOINT_COUNT, LEFT_ARM, PARENTS, RIGHT_ARM, POSE_FLOATS } from './skeleton.ts';
 import type { KnnIndex, SearchBackend } from './search/index-types.ts';
 import { alignmentWeights, kovarYaw, rotateYaw } from './align.ts';
 import { blendPoses, inverseDistanceWeights } from './blend.ts';
@@ -17,7 +17,7 @@ import {
   enforceBoneLengths, HINGES, limitHingeAngle, referenceHeight, relativeBoneLengths, translateJointTo,
 } from './retarget.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
-import { solveTwoBone } from './ik/twoBone.ts';
+import { solveTwoBone } from './ik/two-bone.ts';
 
 export interface AccentParams {
   kLeft: number;
@@ -85,6 +85,7 @@ export class Accentuator implements PoseSolver {
   private readonly refHeight: number;
   private readonly relLengths: Float64Array;
   private readonly lengths = new Float64Array(JOINT_COUNT);
+  private readonly mixedLengths = new Float64Array(JOINT_COUNT);
   /** Each subject's standing height (m), falling back to the database's reference height. */
   private readonly subjectHeight: Float64Array;
   /** Raw head-relative positions of both hands for every window (N × 54), for the alignment. */
@@ -257,11 +258,18 @@ export class Accentuator implements PoseSolver {
       if (nl === 0 && nr > 0) this.graftArm(out, LEFT_ARM);
       if (nr === 0 && nl > 0) this.graftArm(out, RIGHT_ARM);
       if (s < 1) {
+        // Between the two avatars both the joints and the skeletons are interpolated, so s → 0 is the IK
+        // avatar exactly (its own proportions), not the IK pose forced onto the database's bone lengths.
         for (let i = 0; i < POSE_FLOATS; i++) out[i] = this.ikPose[i] + s * (out[i] - this.ikPose[i]);
-        enforceBoneLengths(out, this.lengths, this.scratch);
+        for (let j = 1; j < JOINT_COUNT; j++) {
+          const p = 3 * PARENTS[j];
+          const ik = Math.hypot(this.ikPose[3 * j] - this.ikPose[p], this.ikPose[3 * j + 1] - this.ikPose[p + 1], this.ikPose[3 * j + 2] - this.ikPose[p + 2]);
+          this.mixedLengths[j] = ik + s * (this.lengths[j] - ik);
+        }
+        enforceBoneLengths(out, this.mixedLengths, this.scratch);
         translateJointTo(out, J.head, this.ikPose[3 * J.head], this.ikPose[3 * J.head + 1], this.ikPose[3 * J.head + 2]);
       }
-      this.pullHands(out, input);
+      this.pullHands(out, input, s < 1 ? this.mixedLengths : this.lengths);
       const minHinge = P.minHingeDegrees * Math.PI / 180;
       for (const [a, b, c] of HINGES) limitHingeAngle(out, a, b, c, minHinge);
     } else {
@@ -278,7 +286,7 @@ export class Accentuator implements PoseSolver {
   }
 
   /** Moves the wrists (part of the way, handPull) onto the tracked hands and re-solves each arm. */
-  private pullHands(pose: Float32Array, input: Float64Array): void {
+  private pullHands(pose: Float32Array, input: Float64Array, lengths: Float64Array): void {
     const pull = this.params.handPull;
     if (pull <= 0) return;
     const arms = [
@@ -294,10 +302,8 @@ export class Accentuator implements PoseSolver {
       const gx = pose[3 * c] + pull * (tx - pose[3 * c]);
       const gy = pose[3 * c + 1] + pull * (ty - pose[3 * c + 1]);
       const gz = pose[3 * c + 2] + pull * (tz - pose[3 * c + 2]);
-      // The blended elbow's direction from the shoulder is the bend hint: the style of the arm survives the pull.
-      solveTwoBone(pose, a, b, c, gx, gy, gz,
-        pose[3 * b] - pose[3 * a], pose[3 * b + 1] - pose[3 * a + 1], pose[3 * b + 2] - pose[3 * a + 2],
-        this.lengths[b], this.lengths[c]);
+      // The blended elbow is the bend goal: the style of the arm survives the pull.
+      solveTwoBone(pose, a, b, c, gx, gy, gz, pose[3 * b], pose[3 * b + 1], pose[3 * b + 2], lengths[b], lengths[c]);
     }
   }
 
