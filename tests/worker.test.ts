@@ -16,7 +16,7 @@ const root = join(__dirname, '..');
 const TINY = join(root, 'tests', 'vectors', 'tiny.cmdb');
 
 /** Serves files under the repo root for the worker's fetch(); anything else is a 404. */
-function fakeFetch(url: string) {
+function fakeFetch(url: string, _init?: RequestInit) {
   const path = join(root, url.replace(/^\/+/, ''));
   if (!existsSync(path)) return Promise.resolve(new Response('not found', { status: 404, statusText: 'Not Found' }));
   return Promise.resolve(new Response(readFileSync(path)));
@@ -129,6 +129,14 @@ describe.skipIf(!existsSync(TINY))('engine worker protocol', () => {
     vi.stubGlobal('fetch', (url: string) => url.includes('corrupt') ? Promise.resolve(new Response(bytes)) : fakeFetch(url));
     const c = client();
     await expect(c.load('corrupt.cmdb')).rejects.toMatchObject({ code: 'checksum' });
+    vi.stubGlobal('fetch', fakeFetch);
+  });
+
+  it('a load the worker never answers times out with a typed error instead of hanging', async () => {
+    vi.stubGlobal('fetch', (url: string) => url.includes('never') ? new Promise(() => {}) : fakeFetch(url));
+    const c = new EngineClient({ createWorker: () => { const w = new InProcessWorker(); created.push(w); return w as unknown as Worker; }, loadTimeoutMs: 100 });
+    await expect(c.load('never.cmdb')).rejects.toMatchObject({ code: 'load-timeout' });
+    expect(c.status.state).toBe('error');
     vi.stubGlobal('fetch', fakeFetch);
   });
 

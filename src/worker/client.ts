@@ -45,6 +45,7 @@ export class EngineClient {
   private worker: Worker | null = null;
   private readonly createWorker: () => Worker;
   private readonly stallMs: number;
+  private readonly loadTimeoutMs: number;
   private readonly listeners = { status: new Set<Listener>(), error: new Set<Listener>() };
   private readonly inputPool: Float64Array[] = [];
   private readonly posePool: Float32Array[] = [];
@@ -61,10 +62,11 @@ export class EngineClient {
   private lastReplyAt = 0;
   private oldestUnansweredAt = 0;
 
-  constructor(opts: { createWorker?: () => Worker; stallMs?: number } = {}) {
+  constructor(opts: { createWorker?: () => Worker; stallMs?: number; loadTimeoutMs?: number } = {}) {
     this.createWorker = opts.createWorker ??
       (() => new Worker(new URL('./engine.worker.ts', import.meta.url), { type: 'module' }));
     this.stallMs = opts.stallMs ?? 2000;
+    this.loadTimeoutMs = opts.loadTimeoutMs ?? 20000;
     this.spawn();
   }
 
@@ -83,6 +85,15 @@ export class EngineClient {
       for (const [oldId, p] of this.pending) { this.pending.delete(oldId); p.reject(new EngineError('superseded', `load of ${p.url} superseded by ${url}`)); }
       this.pending.set(id, { url, resolve, reject });
       this.send({ type: 'load', id, url });
+      // A Worker that dies mid-load never answers: give up after loadTimeoutMs rather than hang.
+      setTimeout(() => {
+        const p = this.pending.get(id);
+        if (!p) return;
+        this.pending.delete(id);
+        const e = new EngineError('load-timeout', `loading ${url} took longer than ${this.loadTimeoutMs} ms`);
+        this.fail(e.code, e.message);
+        p.reject(e);
+      }, this.loadTimeoutMs);
     });
   }
 

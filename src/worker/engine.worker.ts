@@ -14,6 +14,7 @@ let params: Record<string, unknown> = {};
 let body: BodyCalibration | null = null;
 let exclude: number | null = null;
 let loadToken = 0;
+const FETCH_TIMEOUT_MS = 15000;
 
 function post(m: FromWorker, transfer: Transferable[] = []): void { scope.postMessage(m, transfer); }
 
@@ -21,7 +22,8 @@ async function load(id: number, url: string): Promise<void> {
   const token = ++loadToken;
   const t0 = performance.now();
   try {
-    const { db } = await fetchMotionDatabase(url);
+    // A server that never finishes the response must not leave the engine loading forever.
+    const { db } = await fetchMotionDatabase(url, (u) => fetch(u, { signal: AbortSignal.timeout(FETCH_TIMEOUT_MS) }));
     if (token !== loadToken) return; // a newer load superseded this one
     const next = createEngine(db, { params, backend: (params.backend as string) || undefined });
     if (body) next.setBody(body);
