@@ -156,26 +156,34 @@ def build_all(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path = 
     return {"index": index, "built": built, "elapsed": elapsed}
 
 
-def check(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path) -> int:
-    with tempfile.TemporaryDirectory(prefix="cmdb-check-") as tmp:
-        build_all(source, Path(tmp), cfg, catalogue_path, log=lambda *a: None)
-        fresh = {p.name: p.read_bytes() for p in Path(tmp).iterdir() if p.is_file()}
+def compare_dirs(fresh: Path, out: Path) -> list[str]:
+    """Every way `out` differs from the freshly built `fresh`, one message per file."""
+    built = {p.name: p.read_bytes() for p in Path(fresh).iterdir() if p.is_file()}
     bad = []
-    for name in sorted(fresh):
+    for name in sorted(built):
         p = out / name
         if not p.is_file():
             bad.append(f"{p}: missing (the source produces it)")
-        elif p.read_bytes() != fresh[name]:
+        elif p.read_bytes() != built[name]:
             bad.append(f"{p}: differs from what the source produces")
     for p in sorted(out.glob("*.cmdb")):
-        if p.name not in fresh:
+        if p.name not in built:
             bad.append(f"{p}: not produced by the source (stale)")
+    return bad
+
+
+def check(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path) -> int:
+    """Build into a temporary folder and compare bytes with `out`; 1 (naming the files) if stale."""
+    with tempfile.TemporaryDirectory(prefix="cmdb-check-") as tmp:
+        build_all(source, Path(tmp), cfg, catalogue_path, log=lambda *a: None)
+        bad = compare_dirs(Path(tmp), out)
+        n = sum(1 for p in Path(tmp).iterdir() if p.is_file())
     for b in bad:
         print(f"ingest --check: {b}", file=sys.stderr)
     if bad:
         print("ingest --check: FAILED — run `npm run ingest` and commit public/motiondb/", file=sys.stderr)
         return 1
-    print(f"ingest --check: OK, {len(fresh)} files in {out} match the source")
+    print(f"ingest --check: OK, {n} files in {out} match the source")
     return 0
 
 

@@ -12,7 +12,10 @@ import pytest
 
 from ingest import motiondb as mdb
 from ingest.bvh import parse
-from ingest.cli import check
+import contextlib
+
+from ingest.cli import check, compare_dirs
+from ingest.config import CATALOGUE
 from ingest.config import BuildConfig
 from ingest.skeleton import J, detect, is_tpose_frame, tpose_height
 from ingest.cli import build_all
@@ -136,7 +139,8 @@ def test_correlations_reported_and_recorded(real_build):
 def test_head_faces_the_direction_of_travel(real_build):
     """The HEAD orientation's facing (q applied to −Z) lines up with where the body walks or runs."""
     _, out, _ = real_build
-    for name in ["running", "walk-normal", "run-normal", "walk-happy"]:
+    idx = json.loads((out / "index.json").read_text())
+    for name in ["running"] + [e["name"] for e in idx["databases"] if e["kind"] == "style"]:
         d = db(out, name)
         for c in d.meta["clips"]:
             h = d.head[c["poseOffset"]:c["poseOffset"] + c["frames"]].astype(np.float64)
@@ -145,7 +149,7 @@ def test_head_faces_the_direction_of_travel(real_build):
             travel = h[-1, :3] - h[0, :3]
             f = fwd.mean(axis=0)
             cos = (f[0] * travel[0] + f[2] * travel[2]) / np.hypot(f[0], f[2]) / np.hypot(travel[0], travel[2])
-            assert cos > np.cos(np.radians(30)), (name, c["name"], cos)
+            assert cos > np.cos(np.radians(20)), (name, c["name"], cos)
 
 
 def test_determinism_and_check(real_build, tmp_path):
@@ -157,13 +161,15 @@ def test_determinism_and_check(real_build, tmp_path):
     assert a == sorted(p.name for p in out2.iterdir())
     for n in a:
         assert (out / n).read_bytes() == (out2 / n).read_bytes(), n
-    with redirect_stdout(io.StringIO()):
-        assert check(MOCAP, out2, BuildConfig(), Path(__file__).parents[1] / "activities.json") == 0
+    assert compare_dirs(out, out2) == []
     p = out2 / "boxing.cmdb"
     b = bytearray(p.read_bytes()); b[-1] ^= 1
     p.write_bytes(bytes(b))
+    (out2 / "old.cmdb").write_bytes(b"x")
+    assert compare_dirs(out, out2) == [f"{p}: differs from what the source produces",
+                                       f"{out2 / 'old.cmdb'}: not produced by the source (stale)"]
+    # The command itself, once (it builds into a temporary folder of its own).
     err = io.StringIO()
-    import contextlib
     with redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-        assert check(MOCAP, out2, BuildConfig(), Path(__file__).parents[1] / "activities.json") == 1
-    assert "boxing.cmdb: differs" in err.getvalue()
+        assert check(MOCAP, out2, BuildConfig(), CATALOGUE) == 1
+    assert f"{p}: differs" in err.getvalue() and "old.cmdb: not produced" in err.getvalue()
