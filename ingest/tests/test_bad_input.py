@@ -37,7 +37,7 @@ def corrupt(tiny: str, kind: str) -> tuple[str, int | None]:
         lines[fr] = "Frames: 0"
         return "\n".join(lines[:first]) + "\n", fr + 1
     if kind == "unmapped":
-        return tiny.replace("LeftForeArm", "LeftElbowThing"), None
+        return tiny.replace("LeftForeArm", "LeftElbowThing"), 2  # the ROOT line
     if kind == "hierarchy":
         cut = next(i for i, l in enumerate(lines) if "JOINT LeftArm" in l)
         return "\n".join(lines[:cut]) + "\n", None
