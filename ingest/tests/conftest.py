@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import io
-import shutil
+import os
 from contextlib import redirect_stdout
 from pathlib import Path
 
@@ -13,7 +13,8 @@ from ingest.config import BuildConfig
 
 REPO = Path(__file__).resolve().parents[2]
 VECTORS = REPO / "tests" / "vectors"
-MOCAP = DEFAULT_SOURCE
+# COOLMOVES_MOCAP points the real-file tests elsewhere (or nowhere, to see them skip).
+MOCAP = Path(os.environ.get("COOLMOVES_MOCAP", DEFAULT_SOURCE))
 HAVE_MOCAP = (MOCAP / "cmu" / "bvh").is_dir()
 needs_mocap = pytest.mark.skipif(not HAVE_MOCAP, reason=f"real mocap files not found at {MOCAP} (../shared/mocap)")
 
