@@ -16,13 +16,17 @@ function run(cmd, args) {
   return r.status ?? 1;
 }
 
+// Pinned so that `npm run ingest -- --check` (byte-identical databases) means the same on every machine:
+// the PCA's last bits depend on numpy's linear algebra.
+const PINNED = ['numpy==2.4.6', 'pytest==9.2.0'];
+
 export function ensureVenv() {
   const ok = existsSync(py) &&
-    spawnSync(py, ['-c', 'import numpy, pytest'], { cwd: root, stdio: 'ignore' }).status === 0;
+    spawnSync(py, ['-c', 'import numpy, pytest, sys; sys.exit(numpy.__version__ != "2.4.6")'], { cwd: root, stdio: 'ignore' }).status === 0;
   if (ok) return;
   console.log('[python] creating .venv with numpy and pytest …');
   if (!existsSync(py) && run('python3', ['-m', 'venv', venv]) !== 0) throw new Error('python3 -m venv failed');
-  if (run(py, ['-m', 'pip', 'install', '--quiet', '--disable-pip-version-check', 'numpy', 'pytest']) !== 0)
+  if (run(py, ['-m', 'pip', 'install', '--quiet', '--disable-pip-version-check', ...PINNED]) !== 0)
     throw new Error('pip install numpy pytest failed');
 }
 
