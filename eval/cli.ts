@@ -3,7 +3,7 @@
 //   node .build/eval/cli.js [--db NAME|FILE.cmdb]… [--activity NAME] [--quick] [--conditions a,b]
 //                           [--protocols crossTrial,crossSubject] [--json FILE] [--out DIR] [--no-write]
 //                           [--trials DIR] [--params JSON] [--backend NAME] [--motiondb DIR]
-import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import { tmpdir } from 'node:os';
 import { basename, dirname, join, resolve } from 'node:path';
@@ -13,6 +13,7 @@ import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import type { SessionParams } from '../src/engine/session.ts';
 import { CONDITIONS, PROTOCOLS, runEvaluation, type Condition, type EvalDatabase, type ExternalTrials, type ProtocolKey } from './runner.ts';
 import { consoleTable, writeOutputs } from './report.ts';
+import { segmentFilterFor, type SplitName } from './split.ts';
 
 /** The repository root: the nearest folder above this file with a package.json (works from eval/ and .build/eval/). */
 function findRoot(): string {
@@ -34,6 +35,7 @@ export interface CliOptions {
   trials?: string;
   params: SessionParams;
   motiondb: string;
+  split: SplitName;
   help: boolean;
 }
 
@@ -52,10 +54,11 @@ export const USAGE = `npm run eval -- [options]
                         users against the shipped database of their activity (ingest/activities.json)
   --params JSON         engine parameter overrides, e.g. '{"kLeft":12,"smoothScale":3}'
   --backend NAME        search backend (default: the engine's)
-  --motiondb DIR        where the databases are (default public/motiondb)`;
+  --motiondb DIR        where the databases are (default public/motiondb)
+  --split tune|holdout  replay only one side of the tuning split (eval/split.ts; default all)`;
 
 export function parseArgs(argv: readonly string[]): CliOptions {
-  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), help: false };
+  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', help: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const [flag, inline] = a.startsWith('--') && a.includes('=') ? [a.slice(0, a.indexOf('=')), a.slice(a.indexOf('=') + 1)] : [a, undefined];
@@ -87,6 +90,12 @@ export function parseArgs(argv: readonly string[]): CliOptions {
       case '--params': o.params = { ...o.params, ...parseParams(value()) }; break;
       case '--backend': o.params = { ...o.params, backend: value() }; break;
       case '--motiondb': o.motiondb = value(); break;
+      case '--split': {
+        const v = value();
+        if (v !== 'tune' && v !== 'holdout' && v !== 'all') throw new Error(`--split is tune, holdout or all, not ${v}`);
+        o.split = v;
+        break;
+      }
       case '--help': case '-h': o.help = true; break;
       default: throw new Error(`unknown argument ${a}\n${USAGE}`);
     }
@@ -118,9 +127,14 @@ export function loadDatabases(o: Pick<CliOptions, 'dbs' | 'activity' | 'motiondb
       if (!e) throw new Error(`no database "${d}" in ${indexPath}; known: ${index.map((x) => x.name).join(', ') || 'none'}`);
       return { name: e.name, file: join(o.motiondb, e.file) };
     });
-  } else {
-    if (index.length === 0) throw new Error(`no databases: ${indexPath} is missing or empty (npm run ingest)`);
+  } else if (index.length > 0) {
     picks = index.filter((e) => e.kind === 'activity' && (!o.activity || e.activity === o.activity)).map((e) => ({ name: e.name, file: join(o.motiondb, e.file) }));
+  } else {
+    // A folder without an index (an `ingest --only` build into a temp dir): every activity database in it.
+    const files = existsSync(o.motiondb) ? readdirSync(o.motiondb).filter((f) => f.endsWith('.cmdb')).sort() : [];
+    if (files.length === 0) throw new Error(`no databases: ${indexPath} is missing and ${o.motiondb} holds no .cmdb (npm run ingest)`);
+    const all = files.map((f) => loadDatabase(join(o.motiondb, f)));
+    return all.filter((d) => d.db.meta.kind === 'activity' && (!o.activity || d.activity === o.activity));
   }
   const dbs = picks.map((p) => loadDatabase(p.file, p.name));
   return o.activity && o.dbs.length > 0 ? dbs.filter((d) => d.activity === o.activity) : dbs;
@@ -178,10 +192,10 @@ export function main(argv: readonly string[]): number {
     }
     const shown = o.trials ? external.map((x) => x.against) : databases;
     console.log(`eval: ${shown.map((d) => `${d.name} (${d.db.meta.clips.length} clips, ${d.db.windows} windows)`).join(', ')}; conditions ${o.conditions.join(', ')}${o.quick ? '; --quick' : ''}`);
-    const result = runEvaluation({ databases, external, conditions: o.conditions, protocols, params: o.params, quick: o.quick, log: (l) => console.log(l) });
+    const result = runEvaluation({ databases, external, conditions: o.conditions, protocols, params: o.params, quick: o.quick, segmentFilter: segmentFilterFor(o.split), log: (l) => console.log(l) });
     console.log(consoleTable(result));
     if (o.write) {
-      const out = o.out ?? (o.quick || o.trials ? mkdtempSync(join(tmpdir(), 'coolmoves-eval-')) : join(ROOT, 'docs', 'results'));
+      const out = o.out ?? (o.quick || o.trials || o.split !== 'all' ? mkdtempSync(join(tmpdir(), 'coolmoves-eval-')) : join(ROOT, 'docs', 'results'));
       const files = writeOutputs(result, [...new Set([...databases, ...external.map((x) => x.against)])], out, command, o.json);
       console.log(`\nwrote ${files.join(', ')}`);
     } else if (o.json) {

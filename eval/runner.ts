@@ -53,8 +53,10 @@ export interface EvalOptions {
   params?: SessionParams;
   /** A fast subset: at most 2 folds per database and protocol, 600 frames per held-out segment. */
   quick?: boolean;
-  /** Keeps only the folds it accepts (e.g. a tuning split). */
+  /** Keeps only the folds it accepts. */
   foldFilter?: (db: EvalDatabase, fold: Fold) => boolean;
+  /** Keeps only the held-out segments it accepts (e.g. a tuning split); a fold left with none is skipped. */
+  segmentFilter?: (db: EvalDatabase, fold: Fold, segment: Segment) => boolean;
   maxFramesPerSegment?: number;
   log?: (line: string) => void;
   makeIk?: () => PoseSolver;
@@ -102,6 +104,9 @@ export function planTasks(opts: EvalOptions): Task[] {
       if (!protocols.includes(protocol)) continue;
       let folds = protocol === 'crossTrial' ? crossTrialFolds(d.db) : crossSubjectFolds(d.db);
       if (opts.foldFilter) folds = folds.filter((f) => opts.foldFilter!(d, f));
+      if (opts.segmentFilter) {
+        folds = folds.map((f) => ({ ...f, segments: f.segments.filter((s) => opts.segmentFilter!(d, f, s)) })).filter((f) => f.segments.length > 0);
+      }
       if (opts.quick) folds = folds.slice(0, 2);
       for (const fold of folds) tasks.push({ database: d, searched: d, fold, protocol });
     }

@@ -1,0 +1,78 @@
+// Parameter sweeps for docs/evaluation.md: a grid of engine parameters, each point evaluated on one side of
+// the tuning split (eval/split.ts), one line per point, every point appended to a JSON-lines log.
+//
+//   node .build/eval/tune.js --grid '{"k":[4,8,16],"smoothScale":[1,2,4]}' [--base JSON] [--split tune|holdout|all]
+//        [--db NAME|FILE]… [--motiondb DIR] [--conditions coolmoves,…] [--protocols …] [--label TEXT] [--log FILE]
+//
+// Grid keys are AccentParams names, plus "k" for kLeft = kRight.
+import { appendFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { resolve } from 'node:path';
+import type { SessionParams } from '../src/engine/session.ts';
+import { loadDatabases, parseArgs, ROOT } from './cli.ts';
+import { runEvaluation, type Condition, type EvalResult, type ProtocolKey } from './runner.ts';
+import { segmentFilterFor, type SplitName } from './split.ts';
+
+type Grid = Record<string, unknown[]>;
+
+export function expandGrid(grid: Grid): Record<string, unknown>[] {
+  let points: Record<string, unknown>[] = [{}];
+  for (const [k, values] of Object.entries(grid)) points = points.flatMap((p) => values.map((v) => ({ ...p, [k]: v })));
+  return points;
+}
+
+export function toParams(point: Record<string, unknown>): SessionParams {
+  const { k, ...rest } = point;
+  return (k !== undefined ? { ...rest, kLeft: k, kRight: k } : rest) as SessionParams;
+}
+
+const f = (x: number | undefined, d = 2) => (x !== undefined && Number.isFinite(x) ? x.toFixed(d) : '—');
+
+export function summary(r: EvalResult, cond: Condition = 'coolmoves'): Record<string, number | undefined> {
+  const out: Record<string, number | undefined> = {};
+  for (const p of ['crossTrial', 'crossSubject'] as ProtocolKey[]) {
+    const m = r.conditions[cond]?.[p];
+    if (!m) continue;
+    out[`${p}.full`] = m.fullCm; out[`${p}.upper`] = m.upperCm; out[`${p}.lower`] = m.lowerCm;
+    out[`${p}.hand`] = Math.max(m.leftHandCm, m.rightHandCm); out[`${p}.corr`] = Math.min(m.corrLeft, m.corrRight);
+    out[`${p}.jitterRatio`] = m.jitter / m.gtJitter;
+    out[`${p}.mean`] = r.meanOfActivities[cond]?.[p]?.fullCm;
+    for (const [a, act] of Object.entries(r.activities)) out[`${p}.${a}`] = act.conditions[cond]?.[p]?.fullCm;
+  }
+  return out;
+}
+
+function main(argv: string[]): void {
+  let grid: Grid = {}, base: SessionParams = {}, split: SplitName = 'tune', label = '', log = resolve(ROOT, 'docs', 'results', 'tuning.jsonl');
+  const rest: string[] = [];
+  for (let i = 0; i < argv.length; i++) {
+    const a = argv[i];
+    if (a === '--grid') grid = JSON.parse(argv[++i]);
+    else if (a === '--base') base = JSON.parse(argv[++i], (_k, v) => (v === 'Infinity' ? Infinity : v));
+    else if (a === '--split') split = argv[++i] as SplitName;
+    else if (a === '--label') label = argv[++i];
+    else if (a === '--log') log = argv[++i];
+    else rest.push(a);
+  }
+  const o = parseArgs(rest);
+  const dbs = loadDatabases(o);
+  const conditions = o.conditions.length === 4 ? (['coolmoves'] as Condition[]) : o.conditions;
+  const builds = dbs.map((d) => `${d.name}: stride ${d.db.meta.strideFrames}, ${d.db.meta.featureFrame}, weights ${d.db.meta.groupWeights.join('/')}`);
+  console.log(`tune: split ${split}; ${builds.join('; ')}`);
+  for (const point of expandGrid(grid)) {
+    const params = { ...base, ...toParams(point) };
+    const r = runEvaluation({ databases: dbs, conditions, protocols: o.protocols ?? ['crossTrial', 'crossSubject'], params, segmentFilter: segmentFilterFor(split) });
+    const s = summary(r);
+    const acts = Object.keys(r.activities);
+    console.log(`${JSON.stringify(point).padEnd(48)} | CT full ${f(s['crossTrial.full'])} lower ${f(s['crossTrial.lower'])} mean ${f(s['crossTrial.mean'])} [${acts.map((a) => `${a} ${f(s[`crossTrial.${a}`])}`).join(', ')}] jit× ${f(s['crossTrial.jitterRatio'])} | CS full ${f(s['crossSubject.full'])} lower ${f(s['crossSubject.lower'])} [${acts.map((a) => `${a} ${f(s[`crossSubject.${a}`])}`).join(', ')}] jit× ${f(s['crossSubject.jitterRatio'])} | ${r.seconds.toFixed(0)} s`);
+    if (conditions.length > 1) {
+      for (const c of conditions.slice(1)) {
+        const t = summary(r, c);
+        console.log(`    ${c.padEnd(16)} CT full ${f(t['crossTrial.full'])} | CS full ${f(t['crossSubject.full'])}`);
+      }
+    }
+    appendFileSync(log, JSON.stringify({ label, split, builds, point, params: r.params, summary: s }, (_k, v) => (v === Infinity ? 'Infinity' : v)) + '\n');
+  }
+}
+
+if (process.argv[1] && resolve(process.argv[1]) === fileURLToPath(import.meta.url)) main(process.argv.slice(2));
