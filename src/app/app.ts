@@ -20,7 +20,7 @@ import { CanvasLabel } from './label.ts';
 import {
   chooseFrameRate, frameIsFinite, HandSource, heightFromEyes, RateMeter, writeHand, writeHead, type PoseLike,
 } from './xr-input.ts';
-import { ClipReplay, chooseHeldOutClip, writeIdleInput } from './demo.ts';
+import { ClipReplay, chooseReplayClip, writeIdleInput } from './demo.ts';
 import { RelayReceiver, RelaySender, type RelayFrame } from './relay.ts';
 import {
   attributionLine, DEFAULT_SETTINGS, defaultDatabase, needsAttribution, parseIndex, prettyName,
@@ -119,6 +119,7 @@ export class App {
   private readonly relaySender: RelaySender | null;
   private readonly relay: RelayReceiver | null;
   private replay: ClipReplay | null = null;
+  private replayHeldOut = false;
   private demoStart = performance.now();
   private lastFrameMs = 0;
   private lastPoseSeq = -1;
@@ -134,6 +135,8 @@ export class App {
   private debugShownAt = 0;
   private prevHands = new Float64Array(6);
   private mouseDown: { x: number; y: number } | null = null;
+  private readonly handSource: Record<Side, XRInputSource | null> = { left: null, right: null };
+  private readonly realPoseSeen: Record<Side, boolean> = { left: false, right: false };
 
   constructor(opts: AppOptions) {
     this.opts = opts;
@@ -148,9 +151,9 @@ export class App {
 
     this.scene.background = new THREE.Color(0x1d2129);
     this.camera = new THREE.PerspectiveCamera(60, window.innerWidth / window.innerHeight, 0.05, 60);
-    this.camera.position.set(1.9, 1.75, 2.0);
+    this.camera.position.set(-1.3, 1.85, 2.1);
     this.orbit = new OrbitControls(this.camera, r.domElement);
-    this.orbit.target.set(0, 1.05, -0.5);
+    this.orbit.target.set(0.15, 1.1, -0.7);
     this.orbit.maxDistance = 4.5; this.orbit.minDistance = 0.6;
     this.orbit.maxPolarAngle = Math.PI * 0.55;
     this.orbit.enableDamping = true;
@@ -308,6 +311,7 @@ export class App {
     const engine = this.engine;
     if (!entry || !engine) return;
     this.settings.database = name;
+    if (entry.kind === 'style') { this.settings.family = entry.activity; if (entry.style) this.settings.style = entry.style; }
     if (this.retry.timer) clearTimeout(this.retry.timer);
     if (this.retry.name !== name) this.retry = { name, attempt: 0, timer: 0 };
     this.retry.timer = 0;
@@ -342,11 +346,12 @@ export class App {
     // On the desktop a held-out clip of the same database is the input; the engine leaves it out.
     fetchMotionDatabase(url).then(({ db }) => {
       if (token !== this.loadToken) return;
-      const clip = chooseHeldOutClip(db);
+      const { clip, heldOut } = chooseReplayClip(db);
       this.replay = new ClipReplay(db, clip);
+      this.replayHeldOut = heldOut;
       this.state.replayClip = this.replay.clip.name;
       this.demoStart = performance.now();
-      engine.exclude(clip);
+      engine.exclude(heldOut ? clip : null);
       this.ik?.reset(); this.arms.reset();
       loadEngine();
     }).catch(() => {
@@ -440,9 +445,13 @@ export class App {
   private activate(id: string, u: number): void {
     const s = this.settings;
     if (id.startsWith('db:')) { this.selectDatabase(id.slice(3)); return; }
-    if (id === 'style:prev') s.stylePage = Math.max(0, s.stylePage - 1);
-    else if (id === 'style:next') s.stylePage++;
-    else if (id.startsWith('avatars:')) s.avatars = id.slice(8) as AvatarChoice;
+    if (id.startsWith('family:')) {
+      s.family = id.slice(7);
+      const styles = this.databases.filter((d) => d.kind === 'style' && d.activity === s.family);
+      const pick = styles.find((d) => d.style === s.style) ?? styles[0];
+      if (pick) this.selectDatabase(pick.name);
+      return;
+    } else if (id.startsWith('avatars:')) s.avatars = id.slice(8) as AvatarChoice;
     else if (id === 'toggle:legs') s.legs = !s.legs;
     else if (id === 'toggle:mirror') s.mirror = !s.mirror;
     else if (id === 'toggle:debug') s.debug = !s.debug;
@@ -503,8 +512,8 @@ export class App {
 
   private makeController(color: number): ControllerView {
     const group = new THREE.Group();
-    const body = new THREE.Mesh(new THREE.BoxGeometry(0.035, 0.03, 0.09), new THREE.MeshLambertMaterial({ color: 0x333740 }));
-    body.position.z = 0.03;
+    const body = new THREE.Mesh(new THREE.BoxGeometry(0.03, 0.025, 0.07), new THREE.MeshLambertMaterial({ color: 0x4a4f5a }));
+    body.position.z = 0.035;
     const tip = new THREE.Mesh(new THREE.SphereGeometry(0.012, 10, 8), new THREE.MeshBasicMaterial({ color }));
     const geo = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(0, 0, 0), new THREE.Vector3(0, 0, -1)]);
     const ray = new THREE.Line(geo, new THREE.LineBasicMaterial({ color, transparent: true, opacity: 0.8 }));
@@ -567,13 +576,14 @@ export class App {
       }
       // The wrist: a tracked hand's wrist joint, else the grip, else the target ray.
       const wrist = source.hand?.get('wrist');
-      if (source.hand && wrist && frame.getJointPose) {
-        writeHand(this.input, side, frame.getJointPose(wrist, ref) as PoseLike | undefined, HandSource.Joint);
-      } else if (source.gripSpace) {
-        writeHand(this.input, side, frame.getPose(source.gripSpace, ref), HandSource.Grip);
-      } else {
-        writeHand(this.input, side, frame.getPose(source.targetRaySpace, ref), HandSource.TargetRay);
-      }
+      let pose: PoseLike | null | undefined, kind: HandSource;
+      if (source.hand && wrist && frame.getJointPose) { pose = frame.getJointPose(wrist, ref) as PoseLike | undefined; kind = HandSource.Joint; }
+      else if (source.gripSpace) { pose = frame.getPose(source.gripSpace, ref); kind = HandSource.Grip; }
+      else { pose = frame.getPose(source.targetRaySpace, ref); kind = HandSource.TargetRay; }
+      // An emulated (IMU-only) position means "lost" only for a source that has shown it can do better.
+      if (this.handSource[side] !== source) { this.handSource[side] = source; this.realPoseSeen[side] = false; }
+      if (pose && !pose.emulatedPosition) this.realPoseSeen[side] = true;
+      writeHand(this.input, side, pose, kind, this.realPoseSeen[side]);
       // The pointer ray.
       const rayPose = frame.getPose(source.targetRaySpace, ref);
       if (!rayPose) { view.group.visible = false; view.hasRay = false; this.panel.setHover(side, null); continue; }
@@ -696,7 +706,7 @@ export class App {
     const e = this.engine, l = e?.latest;
     const rate = this.state.mode === 'xr'
       ? `XR ${this.rate.hz.toFixed(1)} Hz measured · asked ${this.state.targetFps ?? '—'} · session ${this.state.sessionFps ?? '—'}`
-      : `render ${this.rate.hz.toFixed(1)} Hz (desktop${this.replay ? `, replaying ${this.replay.clip.name} held out` : ''})`;
+      : `render ${this.rate.hz.toFixed(1)} Hz (desktop${this.replay ? `, replaying ${this.replay.clip.name}${this.replayHeldOut ? ', held out' : ', not held out (only clip)'}` : ''})`;
     const lines = [
       rate,
       l ? `engine ${l.engineMs.toFixed(2)} ms · worker latency ${l.latencyMs.toFixed(1)} ms · match ${l.matchWeight.toFixed(2)}` : 'engine: no pose yet',
@@ -732,6 +742,10 @@ export class App {
         right: inp[IN_RIGHT_TRACKED] ? three(inp, IN_RIGHT_POS) : null,
       },
       rejectedPoses: { coolmoves: this.cm.rejectedPoses, ik: this.ikAvatar.rejectedPoses },
+      hover: { left: this.panel.hovered('left'), right: this.panel.hovered('right'), mouse: this.panel.hovered('mouse') },
+      panelStatus: this.statusLines().map((l) => l.text),
+      attribution: this.opts.dom.licence?.textContent ?? '',
+      mirror: this.mirror.enabled,
     };
   }
 

@@ -21,11 +21,19 @@ const CENTRE_WINDOW = 90;
 
 export interface ReplayClip { index: number; name: string; frames: number }
 
-/** The clip to hold out: the longest one (most motion to look at), ties to the first. */
-export function chooseHeldOutClip(db: MotionDatabase): number {
-  let best = 0;
-  db.meta.clips.forEach((c, i) => { if (c.frames > db.meta.clips[best].frames) best = i; });
-  return best;
+/**
+ * The clip to replay: the longest clip that holds at most half of the database's frames, held out of
+ * the search. A database of a single clip (each Bandai-Namco style is one take) can't spare one:
+ * then its clip is replayed and `heldOut` is false (the engine searches everything, the replay included).
+ */
+export function chooseReplayClip(db: MotionDatabase): { clip: number; heldOut: boolean } {
+  const clips = db.meta.clips;
+  let best = -1;
+  clips.forEach((c, i) => { if (c.frames * 2 <= db.frames && (best < 0 || c.frames > clips[best].frames)) best = i; });
+  if (best >= 0 && clips.length >= 2) return { clip: best, heldOut: true };
+  let longest = 0;
+  clips.forEach((c, i) => { if (c.frames > clips[longest].frames) longest = i; });
+  return { clip: longest, heldOut: false };
 }
 
 export class ClipReplay {

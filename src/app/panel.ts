@@ -34,7 +34,7 @@ export interface PanelHit {
 }
 
 const PX_W = 800, PX_H = 1280;
-const STYLE_COLS = 3, STYLE_ROWS = 4, STYLES_PER_PAGE = STYLE_COLS * STYLE_ROWS;
+const STYLE_COLS = 3;
 const HOVER_COLORS: Record<PanelHand, string> = { left: '#4fd6ff', right: '#ffd54f', mouse: '#ff9de2' };
 
 const _inv = new THREE.Matrix4();
@@ -67,6 +67,12 @@ export class Panel {
       new THREE.MeshBasicMaterial({ map: this.texture, toneMapped: false }),
     );
     this.mesh.name = 'panel';
+    // A dark back, so the panel reads as a board from behind (the canvas side is front-only).
+    const back = new THREE.Mesh(new THREE.BoxGeometry(this.widthM + 0.02, this.heightM + 0.02, 0.015),
+      new THREE.MeshLambertMaterial({ color: 0x22262e }));
+    back.position.z = -0.009;
+    back.raycast = () => {};
+    this.mesh.add(back);
   }
 
   setView(view: PanelView): void { this.view = view; this.dirty = true; }
@@ -136,24 +142,23 @@ function layout(view: PanelView): PanelItem[] {
     entries.forEach(([id, label, active], i) => button(id, label, M + (i % cols) * (w + gap), y + Math.floor(i / cols) * (h + gap), w, h, active));
   };
 
-  let y = 96;
-  const activities = view.databases.filter((d) => d.kind === 'activity');
-  const styles = view.databases.filter((d) => d.kind === 'style');
-  y += 40;
-  const actCols = Math.min(4, Math.max(1, activities.length));
-  row(y, 64, activities.map((d) => [`db:${d.name}`, d.name, s.database === d.name]), actCols);
+  let y = 136;
+  // Activities: the CMU activity databases, then the style families (walk, run) of the style databases.
+  const current = view.databases.find((d) => d.name === s.database);
+  const activities: Array<[string, string, boolean]> = view.databases
+    .filter((d) => d.kind === 'activity').map((d) => [`db:${d.name}`, d.name, s.database === d.name]);
+  for (const fam of styleFamilies(view.databases)) {
+    activities.push([`family:${fam}`, fam, current?.kind === 'style' && current.activity === fam]);
+  }
+  const actCols = Math.min(5, Math.max(1, activities.length));
+  row(y, 64, activities, actCols);
   y += Math.max(1, Math.ceil(activities.length / actCols)) * 76 + 46;
 
-  const pages = Math.max(1, Math.ceil(styles.length / STYLES_PER_PAGE));
-  const page = Math.min(Math.max(0, s.stylePage), pages - 1);
-  const shown = styles.slice(page * STYLES_PER_PAGE, (page + 1) * STYLES_PER_PAGE);
-  row(y, 56, shown.map((d) => [`db:${d.name}`, d.style ? `${d.activity} ${d.style}` : d.name, s.database === d.name]), STYLE_COLS);
-  const styleRows = pages > 1 ? STYLE_ROWS : Math.ceil(shown.length / STYLE_COLS);
-  if (pages > 1) {
-    button('style:prev', '◀', M, y + styleRows * 68, 80, 44, false, page > 0);
-    button('style:next', '▶', PX_W - M - 80, y + styleRows * 68, 80, 44, false, page < pages - 1);
-  }
-  if (styleRows > 0) y += styleRows * 68 + (pages > 1 ? 56 : 0) + 40;
+  // Styles of the chosen family.
+  const styles = view.databases.filter((d) => d.kind === 'style' && d.activity === s.family);
+  row(y, 52, styles.map((d) => [`db:${d.name}`, d.style ?? d.name, s.database === d.name]), STYLE_COLS);
+  const styleRows = Math.ceil(styles.length / STYLE_COLS);
+  if (styleRows > 0) y += styleRows * 64 + 40;
 
   row(y, 64, [['avatars:both', 'Both', s.avatars === 'both'], ['avatars:coolmoves', 'CoolMoves', s.avatars === 'coolmoves'], ['avatars:ik', 'IK', s.avatars === 'ik']]);
   y += 64 + 16;
@@ -192,7 +197,7 @@ function draw(ctx: CanvasRenderingContext2D, view: PanelView, items: PanelItem[]
   const firstDb = items.find((i) => i.id.startsWith('db:'));
   if (firstDb) label('Activity', firstDb.y - 24); else label('Activity: loading the database list…', 120);
   const styleItems = items.filter((i) => i.id.startsWith('db:') && view.databases.find((d) => `db:${d.name}` === i.id)?.kind === 'style');
-  if (styleItems.length) label('Walking / running style', styleItems[0].y - 24);
+  if (styleItems.length) label(`${s.family === 'run' ? 'Running' : s.family === 'walk' ? 'Walking' : s.family} style (Bandai-Namco)`, styleItems[0].y - 24);
   const av = first('avatars:'); if (av) label('Avatars  (CoolMoves blue, IK white)', av.y - 24);
   const sl = first('slider:');
   if (sl) label(`Accentuation strength  ${s.strength.toFixed(2)}`, sl.y - 24);
@@ -264,4 +269,11 @@ function wrap(ctx: CanvasRenderingContext2D, text: string, w: number): string[] 
   return out;
 }
 
-export const PANEL_PIXELS = { width: PX_W, height: PX_H, stylesPerPage: STYLES_PER_PAGE } as const;
+export const PANEL_PIXELS = { width: PX_W, height: PX_H } as const;
+
+/** The style families of the style databases (e.g. walk, run), in index order. */
+export function styleFamilies(dbs: DbEntry[]): string[] {
+  const out: string[] = [];
+  for (const d of dbs) if (d.kind === 'style' && !out.includes(d.activity)) out.push(d.activity);
+  return out;
+}

@@ -14,12 +14,13 @@ import * as THREE from 'three';
 export const MIRROR_Z = -2.2;
 export const MIRROR_RECT = { x0: -1.25, x1: 1.25, y0: 0.12, y1: 2.2 } as const;
 export const ROOM = { x0: -3, x1: 3, z1: 3, height: 2.8 } as const;
-export const BAG = { x: 0.5, z: -1.0, radius: 0.17, y0: 0.95, y1: 1.8, top: ROOM.height } as const;
+export const BAG = { x: 0.6, z: -1.25, radius: 0.16, y0: 1.0, y1: 1.75, top: ROOM.height } as const;
 
-const COLORS = { floor: 0x7a5f44, wall: 0xcdbfa6, wallDark: 0xa89a82, frame: 0x2b2b2b, bag: 0xa8322c, blank: 0xb9ab92, line: 0x9a8c74 };
+const COLORS = { ceiling: 0x6a6e76, floor: 0x7a5f44, wall: 0xcdbfa6, wallDark: 0xa89a82, frame: 0x2b2b2b, bag: 0xa8322c, blank: 0xb9ab92, line: 0x9a8c74 };
 
 const sharedMaterials = {
   floor: new THREE.MeshLambertMaterial({ color: COLORS.floor }),
+  ceiling: new THREE.MeshLambertMaterial({ color: COLORS.ceiling }),
   wall: new THREE.MeshLambertMaterial({ color: COLORS.wall }),
   wallDark: new THREE.MeshLambertMaterial({ color: COLORS.wallDark }),
   frame: new THREE.MeshLambertMaterial({ color: COLORS.frame }),
@@ -49,6 +50,7 @@ export function buildRoomShell(): THREE.Group {
   g.add(box(0.1, ROOM.height, depth, sharedMaterials.wall, ROOM.x0 - 0.05, ROOM.height / 2, zc));
   g.add(box(0.1, ROOM.height, depth, sharedMaterials.wall, ROOM.x1 + 0.05, ROOM.height / 2, zc));
   g.add(box(width + 0.2, ROOM.height, 0.1, sharedMaterials.wallDark, 0, ROOM.height / 2, ROOM.z1 + 0.05));
+  g.add(box(width + 0.2, 0.05, depth, sharedMaterials.ceiling, 0, ROOM.height + 0.025, zc));
   return g;
 }
 

@@ -13,12 +13,13 @@ export interface Settings {
   strength: number;
   /** Standing height in metres (floor to the top of the head). */
   height: number;
-  /** Which page of the style list the panel shows. */
-  stylePage: number;
+  /** Style family whose styles the panel lists (walk, run), and the style last chosen. */
+  family: string;
+  style: string;
 }
 
 export const DEFAULT_SETTINGS: Settings = {
-  database: null, avatars: 'both', legs: true, mirror: true, debug: false, strength: 1, height: 1.7, stylePage: 0,
+  database: null, avatars: 'both', legs: true, mirror: true, debug: false, strength: 1, height: 1.7, family: 'walk', style: 'normal',
 };
 
 /** One entry of public/motiondb/index.json (docs/motiondb-format.md). */

@@ -86,15 +86,23 @@ export function writeHead(frame: Float64Array, timeSeconds: number, viewer: Pose
  * Writes one hand's wrist from a pose of the given kind, or marks it untracked.
  * An untracked hand keeps its last written position and orientation (the solvers see the flag and
  * decide what to do; the numbers stay finite and plausible rather than jumping to the origin).
- * A pose whose position is only emulated (an IMU-only controller that lost optical tracking, which
- * drifts) counts as lost.
+ *
+ * A pose whose position is only emulated counts as lost when `emulatedMeansLost` is set. The caller
+ * sets it once the same input source has delivered a real (non-emulated) pose: that is a Quest
+ * controller that lost optical tracking and now reports an IMU-only, drifting position. A source that
+ * never reports anything else (a 3DoF controller, or IWER, which marks every pose emulated) is taken
+ * as it is, since its emulated position is all the device will ever give.
  */
-export function writeHand(frame: Float64Array, side: 'left' | 'right', pose: PoseLike | null | undefined, kind: HandSource): void {
+export function writeHand(
+  frame: Float64Array, side: 'left' | 'right', pose: PoseLike | null | undefined, kind: HandSource,
+  emulatedMeansLost = true,
+): void {
   const posAt = side === 'left' ? IN_LEFT_POS : IN_RIGHT_POS;
   const quatAt = side === 'left' ? IN_LEFT_QUAT : IN_RIGHT_QUAT;
   const flagAt = side === 'left' ? IN_LEFT_TRACKED : IN_RIGHT_TRACKED;
-  if (!pose || pose.emulatedPosition || kind === HandSource.None) { frame[flagAt] = 0; return; }
+  if (!pose || (pose.emulatedPosition && emulatedMeansLost) || kind === HandSource.None) { frame[flagAt] = 0; return; }
   const p = pose.transform.position, q = pose.transform.orientation;
+  if (!Number.isFinite(p.x + p.y + p.z + q.x + q.y + q.z + q.w)) { frame[flagAt] = 0; return; }
   const v = kind === HandSource.Grip ? GRIP_TO_WRIST : kind === HandSource.TargetRay ? RAY_TO_WRIST : null;
   if (v) offsetByQuat(frame, posAt, p.x, p.y, p.z, q.x, q.y, q.z, q.w, v[0], v[1], v[2]);
   else { frame[posAt] = p.x; frame[posAt + 1] = p.y; frame[posAt + 2] = p.z; }
