@@ -12,7 +12,7 @@
 // it (VRIK's shoulder rotation); rotations of the clavicle bone, so its length stays exact.
 // Untracked hand: a relaxed "holding" pose relative to the chest: upper arm hanging, forearm tilted
 // forward, the controller pointing forward and down.
-import { qfromAxisAngle, qfromYaw, qmul, qrotateXYZ, smoothstep } from './math.ts';
+import { AXIS_NEG_Z, AXIS_X, AXIS_Y, qmul, qrotate } from './math.ts';
 import type { FloatArray } from './math.ts';
 
 const DEG = Math.PI / 180;
@@ -38,85 +38,102 @@ export const DEFAULT_ARM: ArmOptions = {
   relaxForearmAngle: 40 * DEG,
 };
 
+/** Layout of elbowHint()'s argument array: unit shoulder → hand direction, then the controller's share. */
+export const EH_DX = 0, EH_DY = 1, EH_DZ = 2, EH_WEIGHT = 3;
+
 /**
- * Writes the elbow pole direction (unit, world) for one arm to out[o..o+2].
- * side: −1 left, +1 right. chestQ: chest rotation. (dx, dy, dz): unit direction shoulder → hand target.
- * handQ: the hand's (controller's) orientation; controllerWeight: share of it in the pole (0 to ignore).
+ * Writes the elbow pole direction (world; a direction from the shoulder joint) for one arm to out[o..o+2].
+ * side: −1 left, +1 right. chestQ[cqo..]: chest rotation. args[ao..] (EH_*): the unit direction shoulder →
+ * hand target and the share of the controller in the pole (0 to ignore it). handQ[hqo..]: the hand's
+ * (controller's) orientation; axis[0..2]: the wrist → elbow direction in the controller's frame.
  */
 export function elbowHint(
-  out: FloatArray, o: number, side: number, chestQ: FloatArray, cqo: number,
-  dx: number, dy: number, dz: number,
-  handQ: FloatArray, hqo: number, forearmAxis: readonly [number, number, number], controllerWeight: number,
+  out: FloatArray, o: number, side: number, chestQ: FloatArray, cqo: number, args: FloatArray, ao: number,
+  handQ: FloatArray, hqo: number, axis: FloatArray,
 ): void {
   // Chest axes: right R, up U, forward F (= −Z at rest).
-  qrotateXYZ(out, o, chestQ, cqo, 0, 1, 0);
+  qrotate(out, o, chestQ, cqo, AXIS_Y, 0);
   const Ux = out[o], Uy = out[o + 1], Uz = out[o + 2];
-  qrotateXYZ(out, o, chestQ, cqo, 1, 0, 0);
+  qrotate(out, o, chestQ, cqo, AXIS_X, 0);
   const Rx = out[o], Ry = out[o + 1], Rz = out[o + 2];
-  qrotateXYZ(out, o, chestQ, cqo, 0, 0, -1);
+  qrotate(out, o, chestQ, cqo, AXIS_NEG_Z, 0);
   const Fx = out[o], Fy = out[o + 1], Fz = out[o + 2];
-  const low = smoothstep(0, 1, -(dx * Ux + dy * Uy + dz * Uz));
+  let low = -(args[ao] * Ux + args[ao + 1] * Uy + args[ao + 2] * Uz);
+  low = low < 0 ? 0 : low > 1 ? 1 : low;
+  low = low * low * (3 - 2 * low);
   const wOut = 0.5 * side, wDown = 1 - 0.4 * low, wBack = 0.3 + 0.9 * low;
   let px = Rx * wOut - Ux * wDown - Fx * wBack;
   let py = Ry * wOut - Uy * wDown - Fy * wBack;
   let pz = Rz * wOut - Uz * wDown - Fz * wBack;
-  const pl = Math.hypot(px, py, pz);
+  const pl = Math.sqrt(px * px + py * py + pz * pz);
   px /= pl; py /= pl; pz /= pl;
-  if (controllerWeight > 0) {
-    qrotateXYZ(out, o, handQ, hqo, forearmAxis[0], forearmAxis[1], forearmAxis[2]);
-    const k = 1 - controllerWeight;
-    px = px * k + out[o] * controllerWeight;
-    py = py * k + out[o + 1] * controllerWeight;
-    pz = pz * k + out[o + 2] * controllerWeight;
+  const w = args[ao + EH_WEIGHT];
+  if (w > 0) {
+    qrotate(out, o, handQ, hqo, axis, 0);
+    const k = 1 - w;
+    px = px * k + out[o] * w; py = py * k + out[o + 1] * w; pz = pz * k + out[o + 2] * w;
   }
   out[o] = px; out[o + 1] = py; out[o + 2] = pz;
 }
 
+/** Layout of clavicleRotation()'s argument array. */
+export const CL_RX = 0, CL_RY = 1, CL_RZ = 2, CL_REACH = 3, CL_MAX_LIFT = 4, CL_MAX_REACH = 5;
+
 /**
  * Writes the clavicle's world rotation to outQ[qo..]: the chest rotation, then a lift about the chest's
- * forward axis and a protraction about its up axis, from the hand target relative to the rest shoulder
- * joint (relX/Y/Z, world) over the arm's reach. side: −1 left, +1 right. scratch: ≥ 8 floats.
+ * forward axis and a protraction about its up axis. args[ao..] (CL_*): the hand target relative to the
+ * rest shoulder joint (world), the arm's reach, the largest lift and protraction (radians).
+ * side: −1 left, +1 right. scratch: ≥ 8 floats, not aliasing outQ.
  */
 export function clavicleRotation(
   outQ: FloatArray, qo: number, side: number, chestQ: FloatArray, cqo: number,
-  relX: number, relY: number, relZ: number, reach: number, opts: ArmOptions, scratch: FloatArray,
+  args: FloatArray, ao: number, scratch: FloatArray,
 ): void {
-  qrotateXYZ(scratch, 0, chestQ, cqo, 0, 1, 0);
+  qrotate(scratch, 0, chestQ, cqo, AXIS_Y, 0);
   const Ux = scratch[0], Uy = scratch[1], Uz = scratch[2];
-  qrotateXYZ(scratch, 0, chestQ, cqo, 0, 0, -1);
+  qrotate(scratch, 0, chestQ, cqo, AXIS_NEG_Z, 0);
   const Fx = scratch[0], Fy = scratch[1], Fz = scratch[2];
-  const up = (relX * Ux + relY * Uy + relZ * Uz) / reach;
-  const fwd = (relX * Fx + relY * Fy + relZ * Fz) / reach;
-  const lift = opts.maxClavicleLift * smoothstep(0, 0.8, up);
-  const prot = opts.maxClavicleReach * smoothstep(0.3, 1.0, fwd);
+  const rx = args[ao], ry = args[ao + 1], rz = args[ao + 2], reach = args[ao + CL_REACH];
+  let up = (rx * Ux + ry * Uy + rz * Uz) / reach / 0.8;
+  up = up < 0 ? 0 : up > 1 ? 1 : up;
+  let fwd = ((rx * Fx + ry * Fy + rz * Fz) / reach - 0.3) / 0.7;
+  fwd = fwd < 0 ? 0 : fwd > 1 ? 1 : fwd;
+  const lift = args[ao + CL_MAX_LIFT] * up * up * (3 - 2 * up);
+  const prot = args[ao + CL_MAX_REACH] * fwd * fwd * (3 - 2 * fwd);
   // Left clavicle points −R: +angle about F lifts it, −angle about U brings it forward; mirrored on the right.
-  qfromAxisAngle(scratch, 0, Fx, Fy, Fz, -side * lift);
+  let h = -0.5 * side * lift, sn = Math.sin(h);
+  scratch[0] = Fx * sn; scratch[1] = Fy * sn; scratch[2] = Fz * sn; scratch[3] = Math.cos(h);
   qmul(outQ, qo, scratch, 0, chestQ, cqo);
-  qfromAxisAngle(scratch, 0, Ux, Uy, Uz, side * prot);
+  h = 0.5 * side * prot; sn = Math.sin(h);
+  scratch[0] = Ux * sn; scratch[1] = Uy * sn; scratch[2] = Uz * sn; scratch[3] = Math.cos(h);
   qmul(outQ, qo, scratch, 0, outQ, qo);
 }
 
+/** Layout of relaxedHand()'s argument array. */
+export const RH_SX = 0, RH_SY = 1, RH_SZ = 2, RH_YAW = 3, RH_LEN1 = 4, RH_LEN2 = 5, RH_HEIGHT = 6,
+  RH_ANGLE = 7, RH_PITCH = 8;
+
 /**
  * The relaxed hand of an untracked controller: position (outP[po..]) and orientation (outQ[qo..]).
- * (sx, sy, sz): the shoulder joint; yaw: the chest's yaw (the arm hangs with gravity, turned with the
- * chest); len1, len2: upper arm and forearm; height: body height; relaxPitch: the controller's pitch
- * about the chest's right axis that lines its forearm axis up with the relaxed forearm.
+ * args[ao..] (RH_*): the shoulder joint; the chest's yaw (the arm hangs with gravity, turned with the
+ * chest); upper arm and forearm lengths; body height; the forearm's forward tilt; the controller's pitch
+ * about the chest's right axis that lines its forearm axis up with the relaxed forearm (relaxPitchFor).
  */
 export function relaxedHand(
-  outP: FloatArray, po: number, outQ: FloatArray, qo: number, side: number,
-  sx: number, sy: number, sz: number, yaw: number,
-  len1: number, len2: number, height: number, opts: ArmOptions, relaxPitch: number, scratch: FloatArray,
+  outP: FloatArray, po: number, outQ: FloatArray, qo: number, side: number, args: FloatArray, ao: number,
 ): void {
+  const yaw = args[ao + RH_YAW], len1 = args[ao + RH_LEN1], len2 = args[ao + RH_LEN2];
+  const height = args[ao + RH_HEIGHT], a = args[ao + RH_ANGLE];
   const c = Math.cos(yaw), s = Math.sin(yaw);
   const rx = c, rz = -s, fx = -s, fz = -c; // right and forward of the yaw frame
-  const a = opts.relaxForearmAngle;
   const out = side * 0.02 * height, down = len1 + len2 * Math.cos(a), fwd = len2 * Math.sin(a) - 0.02 * height;
-  outP[po] = sx + rx * out + fx * fwd;
-  outP[po + 1] = sy - down;
-  outP[po + 2] = sz + rz * out + fz * fwd;
-  qfromYaw(scratch, 0, yaw);
-  qfromAxisAngle(scratch, 4, 1, 0, 0, relaxPitch);
-  qmul(outQ, qo, scratch, 0, scratch, 4);
+  outP[po] = args[ao] + rx * out + fx * fwd;
+  outP[po + 1] = args[ao + 1] - down;
+  outP[po + 2] = args[ao + 2] + rz * out + fz * fwd;
+  // yaw(ψ) · rotX(pitch), multiplied out.
+  const hy = 0.5 * yaw, hp = 0.5 * args[ao + RH_PITCH];
+  const cy = Math.cos(hy), sy = Math.sin(hy), cp = Math.cos(hp), sp = Math.sin(hp);
+  outQ[qo] = cy * sp; outQ[qo + 1] = sy * cp; outQ[qo + 2] = -sy * sp; outQ[qo + 3] = cy * cp;
 }
 
 /**
@@ -125,5 +142,5 @@ export function relaxedHand(
  */
 export function relaxPitchFor(opts: ArmOptions): number {
   const [, ay, az] = opts.forearmAxis;
-  return Math.atan2(Math.sin(opts.relaxForearmAngle), Math.cos(opts.relaxForearmAngle)) - Math.atan2(az, ay);
+  return opts.relaxForearmAngle - Math.atan2(az, ay);
 }

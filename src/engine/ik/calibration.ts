@@ -55,7 +55,8 @@ export class StandingHeightEstimator {
     const t = input[IN_TIME], x = input[IN_HEAD_POS], y = input[IN_HEAD_POS + 1], z = input[IN_HEAD_POS + 2];
     const qx = input[IN_HEAD_QUAT], qy = input[IN_HEAD_QUAT + 1], qz = input[IN_HEAD_QUAT + 2], qw = input[IN_HEAD_QUAT + 3];
     if (!(Number.isFinite(t) && Number.isFinite(x) && Number.isFinite(y) && Number.isFinite(z))) return;
-    const dt = t - this.lastT, moved = Math.hypot(x - this.lastX, y - this.lastY, z - this.lastZ);
+    const dt = t - this.lastT, mx = x - this.lastX, my = y - this.lastY, mz = z - this.lastZ;
+    const moved = Math.sqrt(mx * mx + my * my + mz * mz);
     this.lastT = t; this.lastX = x; this.lastY = y; this.lastZ = z;
     if (!(dt > 0) || !(moved / dt < 0.15)) return;
     // Vertical part of the view direction −Z rotated by q (unit quaternion expected; normalise to be safe).

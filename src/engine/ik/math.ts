@@ -2,7 +2,11 @@
 // engine (the accentuation engine's retargeting may reuse them). Conventions:
 //   - a vector is 3 floats at (arr, off); a quaternion is 4 floats x, y, z, w at (arr, off);
 //   - `out` may alias any input: every function reads all its inputs before writing;
-//   - nothing allocates, so these are safe in the per-frame path;
+//   - nothing allocates. Two V8 caveats for per-frame code: a double passed to or returned from a call that
+//     the optimiser does not inline is boxed (a heap allocation), and Math.hypot is not lowered (it boxes
+//     its arguments), so lengths here are Math.sqrt of sums. The array-only helpers (qrotate, qmul, v3*,
+//     headingOf) are safe anywhere; the ones taking scalar numbers are tiny (clamp, smooth01) or meant for
+//     setup and tests.
 //   - angles are radians; yaw is a rotation about +Y, and yaw 0 faces −Z (the canonical rest facing).
 
 export type FloatArray = Float32Array | Float64Array;
@@ -15,6 +19,11 @@ export function clamp(x: number, lo: number, hi: number): number {
 
 export function lerp(a: number, b: number, t: number): number {
   return a + (b - a) * t;
+}
+
+/** Hermite smoothstep of t already in [0, 1] (small enough that V8 always inlines it). */
+export function smooth01(t: number): number {
+  return t * t * (3 - 2 * t);
 }
 
 /** Hermite smoothstep from 0 at e0 to 1 at e1 (e0 < e1). */
@@ -95,11 +104,13 @@ export function v3cross(out: FloatArray, o: number, a: FloatArray, ao: number, b
 }
 
 export function v3len(a: FloatArray, ao: number): number {
-  return Math.hypot(a[ao], a[ao + 1], a[ao + 2]);
+  const x = a[ao], y = a[ao + 1], z = a[ao + 2];
+  return Math.sqrt(x * x + y * y + z * z);
 }
 
 export function v3dist(a: FloatArray, ao: number, b: FloatArray, bo: number): number {
-  return Math.hypot(a[ao] - b[bo], a[ao + 1] - b[bo + 1], a[ao + 2] - b[bo + 2]);
+  const x = a[ao] - b[bo], y = a[ao + 1] - b[bo + 1], z = a[ao + 2] - b[bo + 2];
+  return Math.sqrt(x * x + y * y + z * z);
 }
 
 /**
@@ -108,7 +119,7 @@ export function v3dist(a: FloatArray, ao: number, b: FloatArray, bo: number): nu
  */
 export function v3normalize(out: FloatArray, o: number, a: FloatArray, ao: number): number {
   const x = a[ao], y = a[ao + 1], z = a[ao + 2];
-  const l = Math.hypot(x, y, z);
+  const l = Math.sqrt(x * x + y * y + z * z);
   if (!(l > 1e-12) || !Number.isFinite(l)) { out[o] = 0; out[o + 1] = 0; out[o + 2] = 0; return 0; }
   const s = 1 / l;
   out[o] = x * s; out[o + 1] = y * s; out[o + 2] = z * s;
@@ -132,7 +143,7 @@ export function qidentity(out: FloatArray, o: number): void {
 /** out = a / |a|. Returns |a|; a zero or non-finite quaternion becomes the identity and returns 0. */
 export function qnormalize(out: FloatArray, o: number, a: FloatArray, ao: number): number {
   const x = a[ao], y = a[ao + 1], z = a[ao + 2], w = a[ao + 3];
-  const l = Math.hypot(x, y, z, w);
+  const l = Math.sqrt(x * x + y * y + z * z + w * w);
   if (!(l > 1e-12) || !Number.isFinite(l)) { qidentity(out, o); return 0; }
   const s = 1 / l;
   out[o] = x * s; out[o + 1] = y * s; out[o + 2] = z * s; out[o + 3] = w * s;
@@ -164,9 +175,17 @@ export function qrotateXYZ(out: FloatArray, o: number, q: FloatArray, qo: number
   out[o + 2] = z + qw * tz + (qx * ty - qy * tx);
 }
 
-/** out = q · v · q⁻¹ for a unit quaternion q. */
+/**
+ * out = q · v · q⁻¹ for a unit quaternion q. Takes only arrays and offsets, so optimised callers pass no
+ * boxed doubles even when V8 does not inline it (prefer it to qrotateXYZ in per-frame code).
+ */
 export function qrotate(out: FloatArray, o: number, q: FloatArray, qo: number, v: FloatArray, vo: number): void {
-  qrotateXYZ(out, o, q, qo, v[vo], v[vo + 1], v[vo + 2]);
+  const qx = q[qo], qy = q[qo + 1], qz = q[qo + 2], qw = q[qo + 3];
+  const x = v[vo], y = v[vo + 1], z = v[vo + 2];
+  const tx = 2 * (qy * z - qz * y), ty = 2 * (qz * x - qx * z), tz = 2 * (qx * y - qy * x);
+  out[o] = x + qw * tx + (qy * tz - qz * ty);
+  out[o + 1] = y + qw * ty + (qz * tx - qx * tz);
+  out[o + 2] = z + qw * tz + (qx * ty - qy * tx);
 }
 
 /** Rotation by `angle` about a unit axis. */
@@ -192,13 +211,13 @@ export function qfromTo(out: FloatArray, o: number, a: FloatArray, ao: number, b
     // Any perpendicular axis: cross with the world axis least aligned with a.
     let px: number, py: number, pz: number;
     if (Math.abs(ax) < 0.6) { px = 0; py = az; pz = -ay; } else { px = -az; py = 0; pz = ax; }
-    const l = Math.hypot(px, py, pz) || 1;
+    const l = Math.sqrt(px * px + py * py + pz * pz) || 1;
     out[o] = px / l; out[o + 1] = py / l; out[o + 2] = pz / l; out[o + 3] = 0;
     return;
   }
   // q = (a × b, 1 + a·b), normalised: the half-angle trick, no trigonometry.
   const cx = ay * bz - az * by, cy = az * bx - ax * bz, cz = ax * by - ay * bx, w = 1 + d;
-  const l = Math.hypot(cx, cy, cz, w);
+  const l = Math.sqrt(cx * cx + cy * cy + cz * cz + w * w);
   out[o] = cx / l; out[o + 1] = cy / l; out[o + 2] = cz / l; out[o + 3] = w / l;
 }
 
@@ -217,7 +236,7 @@ export function qslerp(out: FloatArray, o: number, a: FloatArray, ao: number, b:
     s0 = Math.sin((1 - t) * th) / sn; s1 = Math.sin(t * th) / sn;
   }
   const x = s0 * ax + s1 * bx, y = s0 * ay + s1 * by, z = s0 * az + s1 * bz, w = s0 * aw + s1 * bw;
-  const l = Math.hypot(x, y, z, w) || 1;
+  const l = Math.sqrt(x * x + y * y + z * z + w * w) || 1;
   out[o] = x / l; out[o + 1] = y / l; out[o + 2] = z / l; out[o + 3] = w / l;
 }
 
@@ -226,15 +245,22 @@ export function qslerp(out: FloatArray, o: number, a: FloatArray, ao: number, b:
  * When q looks nearly straight up or down, −Z has no horizontal part, so the rotated up vector stands
  * in for it (looking down, the top of the head points forward): heading = f_xz − f_y · u_xz, which equals
  * f_xz when level and stays forward through the vertical. Writes the unnormalised heading (x, z) to
- * out[o], out[o+1] and returns its length, a reliability (1 when level, ≈ 0 only for some upside-down
- * orientations; callers should keep their previous yaw below ~0.2).
+ * out[o], out[o+1] and its length to out[o+2], a reliability (1 when level, ≈ 0 only for some upside-down
+ * orientations; callers should keep their previous yaw below ~0.2). Yaw = atan2(−x, −z).
  */
-export function headingOf(out: FloatArray, o: number, q: FloatArray, qo: number): number {
+export function headingOf(out: FloatArray, o: number, q: FloatArray, qo: number): void {
   const qx = q[qo], qy = q[qo + 1], qz = q[qo + 2], qw = q[qo + 3];
   // f = q · (0, 0, −1) and u = q · (0, 1, 0), written out (columns of the rotation matrix).
   const fx = -2 * (qx * qz + qw * qy), fy = -2 * (qy * qz - qw * qx), fz = -(1 - 2 * (qx * qx + qy * qy));
   const ux = 2 * (qx * qy - qw * qz), uz = 2 * (qy * qz + qw * qx);
   const hx = fx - fy * ux, hz = fz - fy * uz;
-  out[o] = hx; out[o + 1] = hz;
-  return Math.hypot(hx, hz);
+  out[o] = hx; out[o + 1] = hz; out[o + 2] = Math.sqrt(hx * hx + hz * hz);
 }
+
+// ---------------------------------------------------------------------------------------------- constants
+
+/** Unit axes as arrays, for qrotate in allocation-free code. */
+export const AXIS_X: Float64Array = Float64Array.of(1, 0, 0);
+export const AXIS_Y: Float64Array = Float64Array.of(0, 1, 0);
+export const AXIS_NEG_Z: Float64Array = Float64Array.of(0, 0, -1);
+export const TWO_PI = 2 * Math.PI;

@@ -13,19 +13,30 @@
 //      untracked controller blends over trackBlendTime to a relaxed pose relative to the chest;
 //   7. output: float32 copy; a last guard replaces anything non-finite or > 3 m from the head with the
 //      rest pose at the head (it should never trip; state.guardTrips counts it).
-// Everything runs in float64 scratch owned by the instance: solve() allocates nothing.
+// Everything runs in float64 scratch owned by the instance: solve() allocates nothing. Calls inside the
+// per-frame path pass only typed arrays and small integers (scalars go through the instance's register
+// arrays), because V8 boxes a double passed to or returned from a call it does not inline.
 import { J, JOINT_COUNT, POSE_FLOATS } from '../skeleton.ts';
 import {
   DEFAULT_BODY, IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_QUAT, IN_LEFT_TRACKED, IN_RIGHT_POS,
   IN_RIGHT_QUAT, IN_RIGHT_TRACKED, IN_TIME, type BodyCalibration, type PoseSolver,
 } from '../types.ts';
-import { clamp, expBlend, headingOf, qcopy, qfromYaw, qidentity, qmul, qrotateXYZ, qslerp, smoothstep, yawOfHeading } from './math.ts';
-import { DEFAULT_ARM, clavicleRotation, elbowHint, relaxPitchFor, relaxedHand, type ArmOptions } from './arms.ts';
-import { BodyYaw, DEFAULT_BODY_YAW, handsHeading, type BodyYawOptions } from './body-yaw.ts';
-import { DEFAULT_LOCOMOTION, Locomotion, type LocomotionOptions } from './locomotion.ts';
+import { AXIS_NEG_Z, AXIS_X, headingOf, qidentity, qmul, qrotate } from './math.ts';
+import {
+  CL_MAX_LIFT, CL_MAX_REACH, CL_REACH, DEFAULT_ARM, EH_WEIGHT, RH_ANGLE, RH_HEIGHT, RH_LEN1, RH_LEN2, RH_PITCH,
+  RH_YAW, clavicleRotation, elbowHint, relaxPitchFor, relaxedHand, type ArmOptions,
+} from './arms.ts';
+import { BodyYaw, DEFAULT_BODY_YAW, YAW_DT, YAW_HANDS, YAW_HANDS_TRUST, YAW_HEAD, handsHeading, type BodyYawOptions } from './body-yaw.ts';
+import {
+  DEFAULT_LOCOMOTION, FOOT_LIFT, FOOT_X, FOOT_YAW, FOOT_Z, LOCO_CX, LOCO_CZ, LOCO_DT, LOCO_VX, LOCO_VZ,
+  LOCO_YAW, Locomotion, type LocomotionOptions,
+} from './locomotion.ts';
 import { resolveBody, restOffsets, restPose, type ResolvedBody } from './proportions.ts';
-import { DEFAULT_TORSO, SEG_CHEST, SEG_PELVIS, Torso, type TorsoOptions } from './torso.ts';
-import { solveTwoBoneDir } from './two-bone.ts';
+import {
+  DEFAULT_TORSO, SEG_CHEST, SEG_PELVIS, TORSO_PARAMS, T_BODY_YAW, T_HEAD_YAW, T_MIN_HIPS_Y, T_SPINE_LENGTH,
+  T_STANDING_HEAD_Y, T_SUPPORT_X, T_SUPPORT_Z, Torso, type TorsoOptions,
+} from './torso.ts';
+import { twoBone } from './two-bone.ts';
 
 export interface IkOptions extends LocomotionOptions, TorsoOptions, BodyYawOptions, ArmOptions {
   /** Seconds for a hand to blend between its controller and the relaxed pose when tracking changes. */
@@ -34,6 +45,8 @@ export interface IkOptions extends LocomotionOptions, TorsoOptions, BodyYawOptio
   maxHandDistance: number;
   /** Coordinates beyond ±this (metres) are garbage: the last good value is kept. */
   maxCoordinate: number;
+  /** Largest heel lift (foot pitch about the toes) to keep the toes planted when a leg is short, radians. */
+  maxHeelLift: number;
 }
 
 export const DEFAULT_IK: IkOptions = {
@@ -41,6 +54,7 @@ export const DEFAULT_IK: IkOptions = {
   trackBlendTime: 0.3,
   maxHandDistance: 1.5,
   maxCoordinate: 1e4,
+  maxHeelLift: (50 * Math.PI) / 180,
 };
 
 /** Used when IN_TIME is not finite. */
@@ -48,7 +62,7 @@ const NOMINAL_DT = 1 / 72;
 /** No joint may be further from the head than this (metres); the output guard enforces it. */
 export const MAX_JOINT_DISTANCE = 3;
 
-/** Live diagnostics of the last solve (numbers only, updated in place). */
+/** Live diagnostics of the last solve (updated in place). */
 export class IkState {
   bodyYaw = 0;
   headYaw = 0;
@@ -75,6 +89,15 @@ const LEG = [
   { sign: 1, upper: J.rightUpperLeg, lower: J.rightLowerLeg, foot: J.rightFoot, toes: J.rightToes },
 ] as const;
 
+// Scalar state, in one Float64Array (see the class comment on boxing).
+const F_LAST_TIME = 0, F_DT = 1, F_VX = 2, F_VZ = 3, F_HEAD_YAW = 4, F_SPINE_LEN = 5, F_STANDING_HEAD_Y = 6,
+  F_ANKLE_Y = 7, F_RELAX_PITCH = 8, F_HEIGHT = 9, F_TRACK_W = 10 /* 2 */;
+const F_COUNT = 12;
+// Registers for the limbs (solveArm, solveLeg).
+const R_TMP = 0, R_SHOULDER = 3, R_RELAX_P = 6, R_RELAX_Q = 9, R_LIVE_P = 13, R_LIVE_Q = 16, R_HAND_Q = 20,
+  R_SCRATCH = 24 /* 8 */, R_CLAV_Q = 32, R_ARGS = 36 /* 9 */, R_TB = 48 /* 9 */, R_FOOT = 57 /* 4 */;
+const R_COUNT = 64;
+
 export class IkSolver implements PoseSolver {
   readonly opts: IkOptions;
   readonly state = new IkState();
@@ -87,10 +110,7 @@ export class IkSolver implements PoseSolver {
   private readonly off = new Float64Array(POSE_FLOATS);
   private readonly len = new Float64Array(JOINT_COUNT);
   private readonly rest = new Float64Array(POSE_FLOATS);
-  private spineLength = 1;
-  private standingHeadY = 1;
-  private ankleY = 0;
-  private readonly relaxPitch: number;
+  private readonly forearmAxis: Float64Array;
 
   private readonly loco: Locomotion;
   private readonly torso: Torso;
@@ -98,35 +118,35 @@ export class IkSolver implements PoseSolver {
 
   // Temporal state.
   private initialized = false;
-  private lastTime = 0;
+  private readonly f = new Float64Array(F_COUNT);
   private readonly head = new Float64Array(3);
   private readonly headQ = new Float64Array(4);
   private readonly prevHead = new Float64Array(3);
-  private velX = 0;
-  private velZ = 0;
-  private headYaw = 0;
-  /** Per side: 1 = on the controller, 0 = relaxed. */
-  private readonly trackW = new Float64Array(2);
-  /** Per side: the controller's last good position relative to the head in the body-yaw frame, and its orientation relative to the body yaw. */
+  /** Per side: the controller's last good position relative to the head, in the body-yaw frame… */
   private readonly heldRel = new Float64Array(6);
+  /** …and its last good orientation relative to the body yaw. */
   private readonly heldQRel = new Float64Array(8);
-  /** Per side: the last good controller orientation this frame (world). */
+  /** Per side: the last good controller orientation (world). */
   private readonly handQ = new Float64Array(8);
 
   // Scratch.
   private readonly p = new Float64Array(POSE_FLOATS);
   private readonly live = new Float64Array(6);
   private readonly tracked = new Uint8Array(2);
-  private readonly s = new Float64Array(32);
-  /** A view of s[24..31], made once (subarray allocates). */
-  private readonly s24 = this.s.subarray(24, 32);
+  private readonly r = new Float64Array(R_COUNT);
+  /** A view of the scratch registers, made once (subarray allocates). */
+  private readonly rScratch = this.r.subarray(R_SCRATCH, R_SCRATCH + 8);
+  private readonly tp = new Float64Array(TORSO_PARAMS);
+  private readonly lio = new Float64Array(6);
+  private readonly yio = new Float64Array(4);
 
   constructor(body: BodyCalibration = DEFAULT_BODY, opts: Partial<IkOptions> = {}) {
     this.opts = { ...DEFAULT_IK, ...opts };
+    this.forearmAxis = Float64Array.from(this.opts.forearmAxis);
     this.loco = new Locomotion(this.opts);
     this.torso = new Torso(this.opts);
     this.yawFilter = new BodyYaw(this.opts);
-    this.relaxPitch = relaxPitchFor(this.opts);
+    this.f[F_RELAX_PITCH] = relaxPitchFor(this.opts);
     this.setBody(body);
     this.reset();
   }
@@ -137,15 +157,15 @@ export class IkSolver implements PoseSolver {
   reset(): void {
     this.initialized = false;
     this.loco.reset();
-    const st = this.state;
+    const st = this.state, f = this.f;
     st.steps = 0; st.snaps = 0; st.guardTrips = 0; st.leftStepping = false; st.rightStepping = false;
-    this.head[0] = 0; this.head[1] = this.standingHeadY; this.head[2] = 0;
+    this.head[0] = 0; this.head[1] = f[F_STANDING_HEAD_Y]; this.head[2] = 0;
     qidentity(this.headQ, 0);
     qidentity(this.handQ, 0); qidentity(this.handQ, 4);
     qidentity(this.heldQRel, 0); qidentity(this.heldQRel, 4);
     this.heldRel.fill(0);
-    this.trackW.fill(0);
-    this.velX = 0; this.velZ = 0; this.headYaw = 0;
+    f[F_TRACK_W] = 0; f[F_TRACK_W + 1] = 0;
+    f[F_VX] = 0; f[F_VZ] = 0; f[F_HEAD_YAW] = 0; f[F_LAST_TIME] = 0; f[F_DT] = 0;
   }
 
   /** Changes the skeleton's proportions; keeps the temporal state (planted feet stay where they are). */
@@ -158,83 +178,96 @@ export class IkSolver implements PoseSolver {
       this.len[j] = l;
       this.boneLengths[j] = l;
     }
-    this.spineLength = this.len[J.spine] + this.len[J.chest] + this.len[J.neck] + this.len[J.head];
-    this.standingHeadY = this.rest[3 * J.head + 1];
-    this.ankleY = this.rest[3 * J.leftFoot + 1];
+    const f = this.f;
+    f[F_SPINE_LEN] = this.len[J.spine] + this.len[J.chest] + this.len[J.neck] + this.len[J.head];
+    f[F_STANDING_HEAD_Y] = this.rest[3 * J.head + 1];
+    f[F_ANKLE_Y] = this.rest[3 * J.leftFoot + 1];
+    f[F_HEIGHT] = this.body.height;
   }
 
   solve(input: Float64Array, out: Float32Array): void {
-    const o = this.opts, st = this.state, p = this.p, s = this.s;
-    const dt = this.readTime(input[IN_TIME]);
+    const o = this.opts, st = this.state, p = this.p, r = this.r, f = this.f, head = this.head;
+    this.readTime(input);
+    const dt = f[F_DT];
     this.readHead(input);
     for (let side = 0; side < 2; side++) this.readHand(input, side);
 
     // Head yaw; below 0.2 the heading is unreliable (some upside-down orientations), keep the last.
-    const hl = headingOf(s, 0, this.headQ, 0);
-    if (hl > 0.2) this.headYaw = yawOfHeading(s[0], s[1]);
+    headingOf(r, R_TMP, this.headQ, 0);
+    if (r[R_TMP + 2] > 0.2) f[F_HEAD_YAW] = Math.atan2(-r[R_TMP], -r[R_TMP + 1]);
+    const headYaw = f[F_HEAD_YAW];
 
     if (!this.initialized) {
       this.initialized = true;
-      this.yawFilter.reset(this.headYaw);
-      this.prevHead.set(this.head);
-      this.velX = 0; this.velZ = 0;
-      for (let side = 0; side < 2; side++) this.trackW[side] = this.tracked[side];
+      this.yawFilter.yaw = headYaw;
+      this.prevHead.set(head);
+      f[F_VX] = 0; f[F_VZ] = 0;
+      f[F_TRACK_W] = this.tracked[0]; f[F_TRACK_W + 1] = this.tracked[1];
     }
 
     // Head velocity on the floor (for landing steps ahead); a jump of > 1 m in a frame is a teleport.
-    const mx = this.head[0] - this.prevHead[0], mz = this.head[2] - this.prevHead[2];
-    if (Math.hypot(mx, this.head[1] - this.prevHead[1], mz) > 1) { this.velX = 0; this.velZ = 0; }
+    const mx = head[0] - this.prevHead[0], my = head[1] - this.prevHead[1], mz = head[2] - this.prevHead[2];
+    if (mx * mx + my * my + mz * mz > 1) { f[F_VX] = 0; f[F_VZ] = 0; }
     else if (dt > 1e-4) {
-      const k = expBlend(dt, 0.15);
-      this.velX += (mx / dt - this.velX) * k; this.velZ += (mz / dt - this.velZ) * k;
-      const v = Math.hypot(this.velX, this.velZ);
-      if (v > 3) { this.velX *= 3 / v; this.velZ *= 3 / v; }
+      const k = 1 - Math.exp(-dt / 0.15);
+      let vx = f[F_VX] + (mx / dt - f[F_VX]) * k, vz = f[F_VZ] + (mz / dt - f[F_VZ]) * k;
+      const v = Math.sqrt(vx * vx + vz * vz);
+      if (v > 3) { vx *= 3 / v; vz *= 3 / v; }
+      f[F_VX] = vx; f[F_VZ] = vz;
     }
-    this.prevHead.set(this.head);
+    this.prevHead.set(head);
 
     // Tracked weights ramp linearly (so they reach exactly 1 and the hands are then exact).
+    const ramp = o.trackBlendTime > 0 ? dt / o.trackBlendTime : 1;
     for (let side = 0; side < 2; side++) {
-      const step = o.trackBlendTime > 0 ? dt / o.trackBlendTime : 1;
-      this.trackW[side] = clamp(this.trackW[side] + (this.tracked[side] ? step : -step), 0, 1);
+      const w = f[F_TRACK_W + side] + (this.tracked[side] ? ramp : -ramp);
+      f[F_TRACK_W + side] = w < 0 ? 0 : w > 1 ? 1 : w;
     }
 
     // Body yaw, informed by the hands when both are tracked.
-    const wl = smoothstep(0, 1, this.trackW[0]), wr = smoothstep(0, 1, this.trackW[1]);
-    let handsTrust = 0;
-    s[0] = this.headYaw;
+    const yio = this.yio;
+    yio[YAW_DT] = dt; yio[YAW_HEAD] = headYaw; yio[YAW_HANDS] = headYaw; yio[YAW_HANDS_TRUST] = 0;
     if (this.tracked[0] && this.tracked[1]) {
-      handsHeading(s, this.live[0], this.live[2], this.live[3], this.live[5], this.head[0], this.head[2]);
-      handsTrust = s[1] * wl * wr;
+      handsHeading(r, R_TMP, this.live, 0, head, 0);
+      const wl = f[F_TRACK_W], wr = f[F_TRACK_W + 1];
+      yio[YAW_HANDS] = r[R_TMP];
+      yio[YAW_HANDS_TRUST] = r[R_TMP + 1] * wl * wl * (3 - 2 * wl) * wr * wr * (3 - 2 * wr);
     }
-    const bodyYaw = this.yawFilter.update(dt, this.headYaw, s[0], handsTrust);
+    this.yawFilter.update(yio);
+    const bodyYaw = this.yawFilter.yaw;
 
     // Feet, then the spine over them.
-    this.loco.update(dt, this.head[0], this.head[2], bodyYaw, this.velX, this.velZ);
-    p[3 * J.head] = this.head[0]; p[3 * J.head + 1] = this.head[1]; p[3 * J.head + 2] = this.head[2];
-    this.torso.solve(
-      p, this.off, this.headQ, 0, bodyYaw, this.headYaw, this.loco.supportX(), this.loco.supportZ(),
-      this.standingHeadY, this.spineLength, o.minHipsHeight * this.body.height,
-    );
+    const lio = this.lio;
+    lio[LOCO_DT] = dt; lio[LOCO_CX] = head[0]; lio[LOCO_CZ] = head[2]; lio[LOCO_YAW] = bodyYaw;
+    lio[LOCO_VX] = f[F_VX]; lio[LOCO_VZ] = f[F_VZ];
+    this.loco.update(lio);
+    p[3 * J.head] = head[0]; p[3 * J.head + 1] = head[1]; p[3 * J.head + 2] = head[2];
+    const tp = this.tp;
+    this.loco.readSupport(tp, T_SUPPORT_X);
+    tp[T_BODY_YAW] = bodyYaw; tp[T_HEAD_YAW] = headYaw; tp[T_STANDING_HEAD_Y] = f[F_STANDING_HEAD_Y];
+    tp[T_SPINE_LENGTH] = f[F_SPINE_LEN]; tp[T_MIN_HIPS_Y] = o.minHipsHeight * f[F_HEIGHT];
+    this.torso.solve(p, this.off, this.headQ, 0, tp);
 
     for (let side = 0; side < 2; side++) this.solveLeg(side);
-    for (let side = 0; side < 2; side++) this.solveArm(side, bodyYaw);
+    for (let side = 0; side < 2; side++) this.solveArm(side);
 
-    st.bodyYaw = bodyYaw; st.headYaw = this.headYaw; st.dt = dt;
+    st.bodyYaw = bodyYaw; st.headYaw = headYaw; st.dt = dt;
     st.steps = this.loco.steps; st.snaps = this.loco.snaps;
     st.leftStepping = this.loco.isStepping(0); st.rightStepping = this.loco.isStepping(1);
-    st.leftTrackedWeight = this.trackW[0]; st.rightTrackedWeight = this.trackW[1];
+    st.leftTrackedWeight = f[F_TRACK_W]; st.rightTrackedWeight = f[F_TRACK_W + 1];
     this.write(out);
   }
 
   // ------------------------------------------------------------------------------------------ input
 
-  private readTime(t: number): number {
+  private readTime(input: Float64Array): void {
+    const f = this.f, t = input[IN_TIME];
     let dt: number;
     if (!this.initialized) dt = 0;
     else if (!Number.isFinite(t)) dt = NOMINAL_DT;
-    else dt = clamp(t - this.lastTime, 0, 1);
-    this.lastTime = Number.isFinite(t) ? t : this.lastTime + dt;
-    return dt;
+    else { dt = t - f[F_LAST_TIME]; dt = dt < 0 ? 0 : dt > 1 ? 1 : dt; }
+    f[F_LAST_TIME] = Number.isFinite(t) ? t : f[F_LAST_TIME] + dt;
+    f[F_DT] = dt;
   }
 
   private validPos(input: Float64Array, at: number): boolean {
@@ -249,7 +282,7 @@ export class IkSolver implements PoseSolver {
   /** Copies a unit quaternion from input[at..] to dst[dOff..] if it is usable; returns whether it was. */
   private readQuat(input: Float64Array, at: number, dst: Float64Array, dOff: number): boolean {
     const x = input[at], y = input[at + 1], z = input[at + 2], w = input[at + 3];
-    const l = Math.hypot(x, y, z, w);
+    const l = Math.sqrt(x * x + y * y + z * z + w * w);
     if (!(l > 1e-6 && l < 1e6)) return false; // also rejects NaN and Infinity
     dst[dOff] = x / l; dst[dOff + 1] = y / l; dst[dOff + 2] = z / l; dst[dOff + 3] = w / l;
     return true;
@@ -267,7 +300,8 @@ export class IkSolver implements PoseSolver {
     let ok = input[a.flag] >= 0.5 && this.validPos(input, a.pos);
     if (ok) {
       const dx = input[a.pos] - this.head[0], dy = input[a.pos + 1] - this.head[1], dz = input[a.pos + 2] - this.head[2];
-      ok = Math.hypot(dx, dy, dz) <= this.opts.maxHandDistance * this.body.height;
+      const maxD = this.opts.maxHandDistance * this.f[F_HEIGHT];
+      ok = dx * dx + dy * dy + dz * dz <= maxD * maxD;
     }
     // A tracked position with an unusable orientation keeps the last orientation.
     if (ok) this.readQuat(input, a.quat, this.handQ, 4 * side);
@@ -278,85 +312,140 @@ export class IkSolver implements PoseSolver {
   // ------------------------------------------------------------------------------------------ limbs
 
   private solveLeg(side: number): void {
-    const g = LEG[side], p = this.p, s = this.s, loco = this.loco;
-    const fx = loco.footX(side), fz = loco.footZ(side), fyaw = loco.footYaw(side);
-    const ay = this.ankleY + loco.footLift(side);
-    // Knee hint: forward between the pelvis's and the foot's facing, and a little out (knees over toes).
-    qrotateXYZ(s, 0, this.torso.q, SEG_PELVIS, 0, 0, -1);
-    qrotateXYZ(s, 3, this.torso.q, SEG_PELVIS, g.sign, 0, 0);
-    const hx = s[0] - Math.sin(fyaw) + 0.2 * s[3], hy = s[1] + 0.2 * s[4], hz = s[2] - Math.cos(fyaw) + 0.2 * s[5];
-    solveTwoBoneDir(p, g.upper, g.lower, g.foot, fx, ay, fz, hx, hy, hz, this.len[g.lower], this.len[g.foot]);
-    // Toes: the rest ankle → toes offset turned with the foot (stays flat; exact length).
-    qfromYaw(s, 6, fyaw);
-    qrotateXYZ(s, 0, s, 6, this.off[3 * g.toes], this.off[3 * g.toes + 1], this.off[3 * g.toes + 2]);
-    for (let i = 0; i < 3; i++) p[3 * g.toes + i] = p[3 * g.foot + i] + s[i];
-  }
+    const g = LEG[side], p = this.p, r = this.r, off = this.off;
+    this.loco.readFoot(r, R_FOOT, side);
+    const fyaw = r[R_FOOT + FOOT_YAW], cy = Math.cos(fyaw), sy = Math.sin(fyaw);
+    const ffx = -sy, ffz = -cy; // the foot's forward
+    let ax = r[R_FOOT + FOOT_X], ay = this.f[F_ANKLE_Y] + r[R_FOOT + FOOT_LIFT], az = r[R_FOOT + FOOT_Z];
+    // Toes: the rest ankle → toes offset turned with the foot's yaw (flat on the floor when planted).
+    const ox = off[3 * g.toes], oz = off[3 * g.toes + 2];
+    const tx = ax + ox * cy + oz * sy, ty = ay + off[3 * g.toes + 1], tz = az - ox * sy + oz * cy;
 
-  private solveArm(side: number, bodyYaw: number): void {
-    const a = ARM[side], o = this.opts, p = this.p, s = this.s, tq = this.torso.q;
-    const l1 = this.len[a.lower], l2 = this.len[a.hand], reach = l1 + l2;
-    // Rest shoulder joint (before the clavicle moves): shoulder + chest · rest clavicle offset.
-    qrotateXYZ(s, 0, tq, SEG_CHEST, this.off[3 * a.upper], this.off[3 * a.upper + 1], this.off[3 * a.upper + 2]);
-    const sx = p[3 * a.shoulder] + s[0], sy = p[3 * a.shoulder + 1] + s[1], sz = p[3 * a.shoulder + 2] + s[2];
-
-    // Relaxed target (s[3..5]) and orientation (s[8..11]), in the chest's yaw.
-    qrotateXYZ(s, 0, tq, SEG_CHEST, 0, 0, -1);
-    const chestYaw = yawOfHeading(s[0], s[2]);
-    relaxedHand(s, 3, s, 8, a.sign, sx, sy, sz, chestYaw, l1, l2, this.body.height, o, this.relaxPitch, this.s24);
-
-    // Live target (s[12..14]) and orientation (s[16..19]): the controller, or where it was last seen
-    // relative to the head and body (so a lost hand neither freezes in the world nor jumps).
-    const c = Math.cos(bodyYaw), sn = Math.sin(bodyYaw);
-    const hr = 3 * side, hq = 4 * side;
-    if (this.tracked[side]) {
-      const rx = this.live[hr] - this.head[0], ry = this.live[hr + 1] - this.head[1], rz = this.live[hr + 2] - this.head[2];
-      // Into the body-yaw frame: rotate by −yaw about Y.
-      this.heldRel[hr] = rx * c - rz * sn; this.heldRel[hr + 1] = ry; this.heldRel[hr + 2] = rx * sn + rz * c;
-      qfromYaw(s, 24, -bodyYaw);
-      qmul(this.heldQRel, hq, s, 24, this.handQ, hq);
-      s[12] = this.live[hr]; s[13] = this.live[hr + 1]; s[14] = this.live[hr + 2];
-      qcopy(s, 16, this.handQ, hq);
-    } else {
-      const x = this.heldRel[hr], z = this.heldRel[hr + 2];
-      s[12] = this.head[0] + x * c + z * sn; s[13] = this.head[1] + this.heldRel[hr + 1]; s[14] = this.head[2] - x * sn + z * c;
-      qfromYaw(s, 24, bodyYaw);
-      qmul(s, 16, s, 24, this.heldQRel, hq);
+    // Plant the toes (VRIK's plantFeet): a leg a little too short for its ankle (the head above standing
+    // height, or the feet wider than the hips) lifts the heel, pivoting the foot about the toes, up to
+    // maxHeelLift. In the foot's vertical plane (forward f, up y) the ankle sits at angle β around the
+    // toes; find the angle γ ≤ β at which hip → ankle equals the leg's reach.
+    const hipX = p[3 * g.upper], hipY = p[3 * g.upper + 1], hipZ = p[3 * g.upper + 2];
+    const reach = (this.len[g.lower] + this.len[g.foot]) * 0.9995;
+    const ex0 = hipX - ax, ey0 = hipY - ay, ez0 = hipZ - az;
+    if (ex0 * ex0 + ey0 * ey0 + ez0 * ez0 > reach * reach) {
+      const vf = (ax - tx) * ffx + (az - tz) * ffz, vy = ay - ty;
+      const rr = Math.sqrt(vf * vf + vy * vy), beta = Math.atan2(vy, vf);
+      const hx = hipX - tx, hy = hipY - ty, hz = hipZ - tz;
+      const hf = hx * ffx + hz * ffz, h2 = hx * hx + hy * hy + hz * hz;
+      const k = (h2 + rr * rr - reach * reach) / (2 * rr), rho = Math.sqrt(hf * hf + hy * hy), omega = Math.atan2(hy, hf);
+      // k ≥ ρ: out of reach even with the foot pointing at the hip; go as far as the limit allows.
+      const kr = k / rho;
+      const gamma = kr >= 1 ? omega : omega + Math.acos(kr < -1 ? -1 : kr);
+      let lift = beta - gamma;
+      lift = lift < 0 ? 0 : lift > this.opts.maxHeelLift ? this.opts.maxHeelLift : lift;
+      const g2 = beta - lift, c = rr * Math.cos(g2);
+      ax = tx + ffx * c; ay = ty + rr * Math.sin(g2); az = tz + ffz * c;
     }
 
-    // Blend relaxed → live with the tracked weight (smoothstepped: no velocity jump at either end).
-    const w = smoothstep(0, 1, this.trackW[side]);
-    const tx = s[3] + (s[12] - s[3]) * w, ty = s[4] + (s[13] - s[4]) * w, tz = s[5] + (s[14] - s[5]) * w;
-    qslerp(s, 20, s, 8, s, 16, w);
-    for (let i = 0; i < 4; i++) this.handQuats[hq + i] = s[20 + i];
+    // Knee hint: forward between the pelvis's and the foot's facing, and a little out (knees over toes).
+    const q = this.torso.q;
+    qrotate(r, R_TMP, q, SEG_PELVIS, AXIS_NEG_Z, 0);
+    const pfx = r[R_TMP], pfy = r[R_TMP + 1], pfz = r[R_TMP + 2];
+    qrotate(r, R_TMP, q, SEG_PELVIS, AXIS_X, 0);
+    const out = 0.2 * g.sign;
+    const tb = R_TB;
+    r[tb] = ax; r[tb + 1] = ay; r[tb + 2] = az;
+    r[tb + 3] = pfx + ffx + out * r[R_TMP]; r[tb + 4] = pfy + out * r[R_TMP + 1]; r[tb + 5] = pfz + ffz + out * r[R_TMP + 2];
+    r[tb + 6] = this.len[g.lower]; r[tb + 7] = this.len[g.foot];
+    twoBone(p, g.upper, g.lower, g.foot, r, tb);
+    // The toes keep their offset from the ankle as placed (exact length); when the ankle reached its
+    // target this puts them back on the toe point.
+    p[3 * g.toes] = tx + p[3 * g.foot] - ax;
+    p[3 * g.toes + 1] = ty + p[3 * g.foot + 1] - ay;
+    p[3 * g.toes + 2] = tz + p[3 * g.foot + 2] - az;
+  }
+
+  private solveArm(side: number): void {
+    const a = ARM[side], o = this.opts, p = this.p, r = this.r, f = this.f, tq = this.torso.q, off = this.off;
+    const l1 = this.len[a.lower], l2 = this.len[a.hand];
+    const bodyYaw = this.yawFilter.yaw;
+    // Rest shoulder joint (before the clavicle moves): shoulder + chest · rest clavicle offset.
+    qrotate(r, R_TMP, tq, SEG_CHEST, off, 3 * a.upper);
+    const sx = p[3 * a.shoulder] + r[R_TMP], sy = p[3 * a.shoulder + 1] + r[R_TMP + 1], sz = p[3 * a.shoulder + 2] + r[R_TMP + 2];
+
+    // Relaxed target and orientation, in the chest's yaw.
+    qrotate(r, R_TMP, tq, SEG_CHEST, AXIS_NEG_Z, 0);
+    const A = R_ARGS;
+    r[A] = sx; r[A + 1] = sy; r[A + 2] = sz; r[A + RH_YAW] = Math.atan2(-r[R_TMP], -r[R_TMP + 2]);
+    r[A + RH_LEN1] = l1; r[A + RH_LEN2] = l2; r[A + RH_HEIGHT] = f[F_HEIGHT];
+    r[A + RH_ANGLE] = o.relaxForearmAngle; r[A + RH_PITCH] = f[F_RELAX_PITCH];
+    relaxedHand(r, R_RELAX_P, r, R_RELAX_Q, a.sign, r, A);
+
+    // Live target and orientation: the controller, or where it was last seen relative to the head and
+    // body (so a lost hand neither freezes in the world nor jumps).
+    const c = Math.cos(bodyYaw), sn = Math.sin(bodyYaw), ch = Math.cos(0.5 * bodyYaw), sh = Math.sin(0.5 * bodyYaw);
+    const hr = 3 * side, hq = 4 * side, head = this.head, S = R_SCRATCH;
+    if (this.tracked[side]) {
+      const rx = this.live[hr] - head[0], ry = this.live[hr + 1] - head[1], rz = this.live[hr + 2] - head[2];
+      // Into the body-yaw frame: rotate by −yaw about Y.
+      this.heldRel[hr] = rx * c - rz * sn; this.heldRel[hr + 1] = ry; this.heldRel[hr + 2] = rx * sn + rz * c;
+      r[S] = 0; r[S + 1] = -sh; r[S + 2] = 0; r[S + 3] = ch;
+      qmul(this.heldQRel, hq, r, S, this.handQ, hq);
+      r[R_LIVE_P] = this.live[hr]; r[R_LIVE_P + 1] = this.live[hr + 1]; r[R_LIVE_P + 2] = this.live[hr + 2];
+      for (let i = 0; i < 4; i++) r[R_LIVE_Q + i] = this.handQ[hq + i];
+    } else {
+      const x = this.heldRel[hr], z = this.heldRel[hr + 2];
+      r[R_LIVE_P] = head[0] + x * c + z * sn; r[R_LIVE_P + 1] = head[1] + this.heldRel[hr + 1]; r[R_LIVE_P + 2] = head[2] - x * sn + z * c;
+      r[S] = 0; r[S + 1] = sh; r[S + 2] = 0; r[S + 3] = ch;
+      qmul(r, R_LIVE_Q, r, S, this.heldQRel, hq);
+    }
+
+    // Blend relaxed → live with the tracked weight (smoothstepped: no velocity jump at either end);
+    // orientations by normalised lerp on the shorter arc.
+    let w = f[F_TRACK_W + side];
+    w = w * w * (3 - 2 * w);
+    const tx = r[R_RELAX_P] + (r[R_LIVE_P] - r[R_RELAX_P]) * w;
+    const ty = r[R_RELAX_P + 1] + (r[R_LIVE_P + 1] - r[R_RELAX_P + 1]) * w;
+    const tz = r[R_RELAX_P + 2] + (r[R_LIVE_P + 2] - r[R_RELAX_P + 2]) * w;
+    let dot = 0;
+    for (let i = 0; i < 4; i++) dot += r[R_RELAX_Q + i] * r[R_LIVE_Q + i];
+    const wl = dot < 0 ? -w : w;
+    let ql = 0;
+    for (let i = 0; i < 4; i++) { const v = r[R_RELAX_Q + i] * (1 - w) + r[R_LIVE_Q + i] * wl; r[R_HAND_Q + i] = v; ql += v * v; }
+    ql = ql > 1e-12 ? 1 / Math.sqrt(ql) : 0;
+    for (let i = 0; i < 4; i++) { r[R_HAND_Q + i] *= ql; this.handQuats[hq + i] = r[R_HAND_Q + i]; }
+    if (ql === 0) { r[R_HAND_Q + 3] = 1; this.handQuats[hq + 3] = 1; }
 
     // Clavicle, then the shoulder joint it carries.
-    clavicleRotation(s, 0, a.sign, tq, SEG_CHEST, tx - sx, ty - sy, tz - sz, reach, o, this.s24);
-    qrotateXYZ(s, 4, s, 0, this.off[3 * a.upper], this.off[3 * a.upper + 1], this.off[3 * a.upper + 2]);
-    const ux = p[3 * a.shoulder] + s[4], uy = p[3 * a.shoulder + 1] + s[5], uz = p[3 * a.shoulder + 2] + s[6];
+    r[A] = tx - sx; r[A + 1] = ty - sy; r[A + 2] = tz - sz; r[A + CL_REACH] = l1 + l2;
+    r[A + CL_MAX_LIFT] = o.maxClavicleLift; r[A + CL_MAX_REACH] = o.maxClavicleReach;
+    clavicleRotation(r, R_CLAV_Q, a.sign, tq, SEG_CHEST, r, A, this.rScratch);
+    qrotate(r, R_TMP, r, R_CLAV_Q, off, 3 * a.upper);
+    const ux = p[3 * a.shoulder] + r[R_TMP], uy = p[3 * a.shoulder + 1] + r[R_TMP + 1], uz = p[3 * a.shoulder + 2] + r[R_TMP + 2];
     p[3 * a.upper] = ux; p[3 * a.upper + 1] = uy; p[3 * a.upper + 2] = uz;
 
     // Elbow pole from the chest and the hand's orientation, then the two-bone arm.
     let dx = tx - ux, dy = ty - uy, dz = tz - uz;
-    const dl = Math.hypot(dx, dy, dz);
+    const dl = Math.sqrt(dx * dx + dy * dy + dz * dz);
     if (dl > 1e-9) { dx /= dl; dy /= dl; dz /= dl; } else { dx = 0; dy = -1; dz = 0; }
-    elbowHint(s, 8, a.sign, tq, SEG_CHEST, dx, dy, dz, s, 20, o.forearmAxis, o.controllerElbowWeight * w);
-    solveTwoBoneDir(p, a.upper, a.lower, a.hand, tx, ty, tz, s[8], s[9], s[10], l1, l2);
+    r[A] = dx; r[A + 1] = dy; r[A + 2] = dz; r[A + EH_WEIGHT] = o.controllerElbowWeight * w;
+    const tb = R_TB;
+    elbowHint(r, tb + 3, a.sign, tq, SEG_CHEST, r, A, r, R_HAND_Q, this.forearmAxis);
+    r[tb] = tx; r[tb + 1] = ty; r[tb + 2] = tz; r[tb + 6] = l1; r[tb + 7] = l2;
+    twoBone(p, a.upper, a.lower, a.hand, r, tb);
   }
 
   // ------------------------------------------------------------------------------------------ output
 
   private write(out: Float32Array): void {
     const p = this.p, hx = p[3 * J.head], hy = p[3 * J.head + 1], hz = p[3 * J.head + 2];
+    const lim = MAX_JOINT_DISTANCE * MAX_JOINT_DISTANCE;
     let ok = true;
     for (let j = 0; j < JOINT_COUNT && ok; j++) {
-      const d = Math.hypot(p[3 * j] - hx, p[3 * j + 1] - hy, p[3 * j + 2] - hz);
-      ok = d <= MAX_JOINT_DISTANCE; // false for NaN
+      const dx = p[3 * j] - hx, dy = p[3 * j + 1] - hy, dz = p[3 * j + 2] - hz;
+      ok = dx * dx + dy * dy + dz * dz <= lim; // false for NaN
     }
     if (!ok) {
       this.state.guardTrips++;
-      const r = this.rest, rx = r[3 * J.head], ry = r[3 * J.head + 1], rz = r[3 * J.head + 2];
+      const rest = this.rest, rx = rest[3 * J.head], ry = rest[3 * J.head + 1], rz = rest[3 * J.head + 2];
       for (let j = 0; j < JOINT_COUNT; j++) {
-        p[3 * j] = hx + r[3 * j] - rx; p[3 * j + 1] = hy + r[3 * j + 1] - ry; p[3 * j + 2] = hz + r[3 * j + 2] - rz;
+        p[3 * j] = hx + rest[3 * j] - rx; p[3 * j + 1] = hy + rest[3 * j + 1] - ry; p[3 * j + 2] = hz + rest[3 * j + 2] - rz;
       }
     }
     for (let i = 0; i < POSE_FLOATS; i++) out[i] = p[i];

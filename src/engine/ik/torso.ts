@@ -10,7 +10,7 @@
 // its exact rest length and the pelvis simply ends where the chain puts it: crouch and the pelvis
 // follows the head down (the legs then bend to reach the planted feet).
 import { J } from '../skeleton.ts';
-import { clamp, qfromTo, qfromYaw, qmul, qrotateXYZ, smoothstep, wrapAngle } from './math.ts';
+import { AXIS_Y, TWO_PI, qfromTo, qmul, qrotate } from './math.ts';
 
 export interface TorsoOptions {
   /** Share of the head's horizontal offset from the feet taken up by leaning (the rest moves the pelvis). */
@@ -51,15 +51,20 @@ export const SEG_SPINE = 4;
 export const SEG_CHEST = 8;
 export const SEG_NECK = 12;
 
-const Y_AXIS = Float64Array.of(0, 1, 0);
+/** Layout of Torso.solve()'s parameter array. */
+export const T_BODY_YAW = 0, T_HEAD_YAW = 1, T_SUPPORT_X = 2, T_SUPPORT_Z = 3, T_STANDING_HEAD_Y = 4,
+  T_SPINE_LENGTH = 5, T_MIN_HIPS_Y = 6;
+export const TORSO_PARAMS = 7;
 
 // Relative lean of the segments (the lumbar spine bends least), applied to the overall lean.
 const W_PELVIS = 0.8, W_SPINE = 1.0, W_CHEST = 1.15;
+const COS85 = Math.cos(85 * DEG);
 
 export class Torso {
   readonly opts: TorsoOptions;
   /** World rotation of each segment: pelvis, spine, chest, neck (see SEG_*), from the last solve. */
   readonly q = new Float64Array(16);
+  // Registers: [0..2] a vector, [3] yaw, [4..7] a quaternion.
   private readonly tmp = new Float64Array(8);
 
   constructor(opts: Partial<TorsoOptions> = {}) {
@@ -69,32 +74,31 @@ export class Torso {
   /**
    * Writes hips, spine, chest, neck, both shoulders and both upper legs into `pose`, whose head joint must
    * already hold the head position. `off` holds the rest offsets (proportions.ts restOffsets), `headQ`
-   * the head orientation (unit), `spineLength` the summed rest lengths hips → head.
+   * the head orientation (unit) at hqo, `par` the frame's parameters (T_*; all finite).
    */
-  solve(
-    pose: Float64Array, off: Float64Array, headQ: Float64Array, hqo: number,
-    bodyYaw: number, headYaw: number, supportX: number, supportZ: number,
-    standingHeadY: number, spineLength: number, minHipsY: number,
-  ): void {
-    const o = this.opts, q = this.q, tmp = this.tmp;
+  solve(pose: Float64Array, off: Float64Array, headQ: Float64Array, hqo: number, par: Float64Array): void {
+    const o = this.opts, tmp = this.tmp;
+    const bodyYaw = par[T_BODY_YAW], spineLength = par[T_SPINE_LENGTH], standingHeadY = par[T_STANDING_HEAD_Y];
     const hx = pose[3 * J.head], hy = pose[3 * J.head + 1], hz = pose[3 * J.head + 2];
     const fbx = -Math.sin(bodyYaw), fbz = -Math.cos(bodyYaw);
     const sinMax = Math.sin(o.maxLean);
 
     // Lean towards the head's offset over the support.
-    let lx = ((hx - supportX) * o.supportLean) / spineLength, lz = ((hz - supportZ) * o.supportLean) / spineLength;
-    let n = Math.hypot(lx, lz);
+    let lx = ((hx - par[T_SUPPORT_X]) * o.supportLean) / spineLength;
+    let lz = ((hz - par[T_SUPPORT_Z]) * o.supportLean) / spineLength;
+    let n = Math.sqrt(lx * lx + lz * lz);
     if (n > sinMax) { lx *= sinMax / n; lz *= sinMax / n; }
     // Crouching leans forward (a squat keeps the centre of mass over the feet).
-    const drop = (standingHeadY - hy) / standingHeadY;
-    const c = Math.sin(o.crouchLean) * smoothstep(0.08, 0.45, drop);
+    let d = ((standingHeadY - hy) / standingHeadY - 0.08) / 0.37;
+    d = d < 0 ? 0 : d > 1 ? 1 : d;
+    const c = Math.sin(o.crouchLean) * d * d * (3 - 2 * d);
     lx += fbx * c; lz += fbz * c;
-    n = Math.hypot(lx, lz);
+    n = Math.sqrt(lx * lx + lz * lz);
     if (n > sinMax) { lx *= sinMax / n; lz *= sinMax / n; n = sinMax; }
     // Keep the pelvis above its lowest height: a spine of length L leaning by θ spans L·cos θ vertically.
-    const cosNeed = (hy - minHipsY) / spineLength;
+    const cosNeed = (hy - par[T_MIN_HIPS_Y]) / spineLength;
     if (cosNeed < Math.sqrt(1 - n * n)) {
-      const cosT = clamp(cosNeed, Math.cos(85 * DEG), 1), sinT = Math.sqrt(1 - cosT * cosT);
+      const cosT = cosNeed < COS85 ? COS85 : cosNeed > 1 ? 1 : cosNeed, sinT = Math.sqrt(1 - cosT * cosT);
       if (n > 1e-6) { lx *= sinT / n; lz *= sinT / n; } else { lx = fbx * sinT; lz = fbz * sinT; }
     }
 
@@ -103,22 +107,28 @@ export class Torso {
     let ux = 2 * (qx * qy - qw * qz), uy = 1 - 2 * (qx * qx + qz * qz), uz = 2 * (qy * qz + qw * qx);
     const cosTilt = Math.cos(o.maxHeadTilt);
     if (uy < cosTilt) {
-      const sinTilt = Math.sin(o.maxHeadTilt), hl = Math.hypot(ux, uz);
+      const sinTilt = Math.sin(o.maxHeadTilt), hl = Math.sqrt(ux * ux + uz * uz);
       if (hl > 1e-6) { ux *= sinTilt / hl; uz *= sinTilt / hl; } else { ux = fbx * sinTilt; uz = fbz * sinTilt; }
       uy = cosTilt;
     }
 
-    const twist = clamp(wrapAngle(headYaw - bodyYaw), -Math.PI / 2, Math.PI / 2);
-    this.segment(SEG_PELVIS, W_PELVIS * lx, W_PELVIS * lz, bodyYaw);
-    this.segment(SEG_SPINE, W_SPINE * lx, W_SPINE * lz, bodyYaw + o.twistSpine * twist);
-    const cux = W_CHEST * lx + o.chestFollowsHead * ux, cuz = W_CHEST * lz + o.chestFollowsHead * uz;
-    this.segment(SEG_CHEST, cux, cuz, bodyYaw + o.twistChest * twist);
+    let twist = par[T_HEAD_YAW] - bodyYaw;
+    twist -= TWO_PI * Math.round(twist / TWO_PI);
+    twist = twist < -Math.PI / 2 ? -Math.PI / 2 : twist > Math.PI / 2 ? Math.PI / 2 : twist;
+    tmp[0] = W_PELVIS * lx; tmp[2] = W_PELVIS * lz; tmp[3] = bodyYaw;
+    this.segment(SEG_PELVIS);
+    tmp[0] = W_SPINE * lx; tmp[2] = W_SPINE * lz; tmp[3] = bodyYaw + o.twistSpine * twist;
+    this.segment(SEG_SPINE);
+    tmp[0] = W_CHEST * lx + o.chestFollowsHead * ux; tmp[2] = W_CHEST * lz + o.chestFollowsHead * uz;
+    tmp[3] = bodyYaw + o.twistChest * twist;
+    this.segment(SEG_CHEST);
     // Neck: half way between the chest's up and the head's up.
-    qrotateXYZ(tmp, 0, q, SEG_CHEST, 0, 1, 0);
+    qrotate(tmp, 0, this.q, SEG_CHEST, AXIS_Y, 0);
     let nx = tmp[0] + ux, ny = tmp[1] + uy, nz = tmp[2] + uz;
-    const nl = Math.hypot(nx, ny, nz);
+    const nl = Math.sqrt(nx * nx + ny * ny + nz * nz);
     if (nl > 1e-6) { nx /= nl; ny /= nl; nz /= nl; } else { nx = tmp[0]; ny = tmp[1]; nz = tmp[2]; }
-    this.segmentUp(SEG_NECK, nx, ny, nz, bodyYaw + o.twistNeck * twist);
+    tmp[0] = nx; tmp[1] = ny; tmp[2] = nz; tmp[3] = bodyYaw + o.twistNeck * twist;
+    this.segmentUp(SEG_NECK);
 
     // Walk down from the head: each joint = child − (parent segment rotation · child's rest offset).
     this.below(pose, off, J.neck, J.head, SEG_NECK);
@@ -132,25 +142,27 @@ export class Torso {
     this.above(pose, off, J.rightUpperLeg, J.hips, SEG_PELVIS);
   }
 
-  /** Segment rotation: tilt world up to (lx, √(1−l²), lz), then yaw. */
-  private segment(at: number, lx: number, lz: number, yaw: number): void {
-    let n = Math.hypot(lx, lz);
+  /** Segment rotation from the lean tmp[0], tmp[2] and yaw tmp[3]: tilt world up to (lx, √(1−l²), lz), then yaw. */
+  private segment(at: number): void {
+    const tmp = this.tmp;
+    let lx = tmp[0], lz = tmp[2], n = Math.sqrt(lx * lx + lz * lz);
     if (n > 0.995) { lx *= 0.995 / n; lz *= 0.995 / n; n = 0.995; }
-    this.segmentUp(at, lx, Math.sqrt(1 - n * n), lz, yaw);
+    tmp[0] = lx; tmp[1] = Math.sqrt(1 - n * n); tmp[2] = lz;
+    this.segmentUp(at);
   }
 
-  private segmentUp(at: number, ux: number, uy: number, uz: number, yaw: number): void {
-    const q = this.q, tmp = this.tmp;
-    tmp[0] = ux; tmp[1] = uy; tmp[2] = uz;
-    qfromTo(q, at, Y_AXIS, 0, tmp, 0);
-    qfromYaw(tmp, 4, yaw);
+  /** Segment rotation tilting world up onto the unit vector tmp[0..2], after the yaw tmp[3]. */
+  private segmentUp(at: number): void {
+    const q = this.q, tmp = this.tmp, h = 0.5 * tmp[3];
+    qfromTo(q, at, AXIS_Y, 0, tmp, 0);
+    tmp[4] = 0; tmp[5] = Math.sin(h); tmp[6] = 0; tmp[7] = Math.cos(h);
     qmul(q, at, q, at, tmp, 4);
   }
 
   /** pose[parent] = pose[child] − R_seg · off[child] */
   private below(pose: Float64Array, off: Float64Array, parent: number, child: number, seg: number): void {
     const t = this.tmp;
-    qrotateXYZ(t, 0, this.q, seg, off[3 * child], off[3 * child + 1], off[3 * child + 2]);
+    qrotate(t, 0, this.q, seg, off, 3 * child);
     pose[3 * parent] = pose[3 * child] - t[0];
     pose[3 * parent + 1] = pose[3 * child + 1] - t[1];
     pose[3 * parent + 2] = pose[3 * child + 2] - t[2];
@@ -159,7 +171,7 @@ export class Torso {
   /** pose[child] = pose[parent] + R_seg · off[child] */
   private above(pose: Float64Array, off: Float64Array, child: number, parent: number, seg: number): void {
     const t = this.tmp;
-    qrotateXYZ(t, 0, this.q, seg, off[3 * child], off[3 * child + 1], off[3 * child + 2]);
+    qrotate(t, 0, this.q, seg, off, 3 * child);
     pose[3 * child] = pose[3 * parent] + t[0];
     pose[3 * child + 1] = pose[3 * parent + 1] + t[1];
     pose[3 * child + 2] = pose[3 * parent + 2] + t[2];

@@ -1,6 +1,9 @@
 // Analytic two-bone IK (law of cosines), in place on a pose array. Shared by the arms and legs of the IK
-// baseline and usable by the accentuation engine's retargeting.
+// baseline and usable by the accentuation engine's retargeting and the app.
 import type { FloatArray } from './math.ts';
+
+/** Scratch for the scalar wrappers (JS is single-threaded; each wrapper copies its result out at once). */
+const ARGS = new Float64Array(9);
 
 /**
  * Places the middle and end joints of a two-bone chain (e.g. upper arm → lower arm → hand) so the end
@@ -31,8 +34,11 @@ export function solveTwoBone(
   hx: number, hy: number, hz: number,
   len1: number, len2: number,
 ): number {
-  const r = 3 * rootJ;
-  return solveTwoBoneDir(pose, rootJ, midJ, endJ, tx, ty, tz, hx - pose[r], hy - pose[r + 1], hz - pose[r + 2], len1, len2);
+  const r = 3 * rootJ, a = ARGS;
+  a[0] = tx; a[1] = ty; a[2] = tz; a[3] = hx - pose[r]; a[4] = hy - pose[r + 1]; a[5] = hz - pose[r + 2];
+  a[6] = len1; a[7] = len2;
+  twoBone(pose, rootJ, midJ, endJ, a, 0);
+  return a[8];
 }
 
 /**
@@ -45,18 +51,39 @@ export function solveTwoBoneDir(
   hx: number, hy: number, hz: number,
   len1: number, len2: number,
 ): number {
+  const a = ARGS;
+  a[0] = tx; a[1] = ty; a[2] = tz; a[3] = hx; a[4] = hy; a[5] = hz; a[6] = len1; a[7] = len2;
+  twoBone(pose, rootJ, midJ, endJ, a, 0);
+  return a[8];
+}
+
+/**
+ * The array form of solveTwoBoneDir, for per-frame code: args[ao..ao+7] = target x, y, z, hint DIRECTION
+ * x, y, z, len1, len2; the residual distance is written to args[ao+8]. No number crosses the call
+ * boundary, so nothing is boxed even when V8 does not inline it.
+ */
+export function twoBone(pose: FloatArray, rootJ: number, midJ: number, endJ: number, args: FloatArray, ao: number): void {
   const r = 3 * rootJ, m = 3 * midJ, e = 3 * endJ;
   const rx = pose[r], ry = pose[r + 1], rz = pose[r + 2];
+  let tx = args[ao], ty = args[ao + 1], tz = args[ao + 2];
+  let hx = args[ao + 3], hy = args[ao + 4], hz = args[ao + 5];
+  const len1 = args[ao + 6], len2 = args[ao + 7];
   if (!(Number.isFinite(hx) && Number.isFinite(hy) && Number.isFinite(hz))) { hx = 0; hy = -1; hz = 0; }
+  // Only the hint's direction matters: rescale absurd magnitudes so squaring cannot overflow.
+  const hm = Math.max(Math.abs(hx), Math.abs(hy), Math.abs(hz));
+  if (hm > 1e100) { hx /= hm; hy /= hm; hz /= hm; }
   let targetOk = Number.isFinite(tx) && Number.isFinite(ty) && Number.isFinite(tz);
-  let dx = targetOk ? tx - rx : 0, dy = targetOk ? ty - ry : 0, dz = targetOk ? tz - rz : 0;
-  let dist = Math.hypot(dx, dy, dz);
+  const dx = targetOk ? tx - rx : 0, dy = targetOk ? ty - ry : 0, dz = targetOk ? tz - rz : 0;
+  const dm = Math.max(Math.abs(dx), Math.abs(dy), Math.abs(dz));
+  let dist = dm > 1e100
+    ? dm * Math.sqrt((dx / dm) * (dx / dm) + (dy / dm) * (dy / dm) + (dz / dm) * (dz / dm))
+    : Math.sqrt(dx * dx + dy * dy + dz * dz);
+  const hl = Math.sqrt(hx * hx + hy * hy + hz * hz);
   let ux: number, uy: number, uz: number;
   if (dist > 1e-9 && Number.isFinite(dist)) {
     ux = dx / dist; uy = dy / dist; uz = dz / dist;
   } else {
     // No usable direction: point along the hint (or straight down).
-    const hl = Math.hypot(hx, hy, hz);
     if (hl > 1e-9) { ux = hx / hl; uy = hy / hl; uz = hz / hl; } else { ux = 0; uy = -1; uz = 0; }
     dist = 0;
     if (!targetOk) { tx = rx; ty = ry; tz = rz; targetOk = true; }
@@ -65,12 +92,11 @@ export function solveTwoBoneDir(
   // Bend direction: the hint without its component along u.
   const h = hx * ux + hy * uy + hz * uz;
   let bx = hx - h * ux, by = hy - h * uy, bz = hz - h * uz;
-  let bl = Math.hypot(bx, by, bz);
-  if (!(bl > 1e-6 * (Math.hypot(hx, hy, hz) + 1e-9))) {
-    // Hint parallel to the chain: cross u with the world axis least aligned with it.
-    // (u × Y or u × X: perpendicular to u by construction, length ≥ 0.43.)
+  let bl = Math.sqrt(bx * bx + by * by + bz * bz);
+  if (!(bl > 1e-6 * (hl + 1e-9))) {
+    // Hint along the chain: u × Y (or u × X when u is near vertical), perpendicular by construction.
     if (Math.abs(uy) < 0.9) { bx = -uz; by = 0; bz = ux; } else { bx = 0; by = uz; bz = -uy; }
-    bl = Math.hypot(bx, by, bz);
+    bl = Math.sqrt(bx * bx + by * by + bz * bz);
   }
   bx /= bl; by /= bl; bz /= bl;
 
@@ -84,10 +110,11 @@ export function solveTwoBoneDir(
 
   // End joint: towards the (clamped) target point from the middle joint, at exactly len2.
   let ex = rx + ux * c - mx, ey = ry + uy * c - my, ez = rz + uz * c - mz;
-  let el = Math.hypot(ex, ey, ez);
+  let el = Math.sqrt(ex * ex + ey * ey + ez * ez);
   if (!(el > 1e-12)) { ex = ux; ey = uy; ez = uz; el = 1; }
   const s = len2 / el;
   const px = mx + ex * s, py = my + ey * s, pz = mz + ez * s;
   pose[e] = px; pose[e + 1] = py; pose[e + 2] = pz;
-  return Math.hypot(px - tx, py - ty, pz - tz);
+  const rx2 = px - tx, ry2 = py - ty, rz2 = pz - tz;
+  args[ao + 8] = Math.sqrt(rx2 * rx2 + ry2 * ry2 + rz2 * rz2);
 }
