@@ -84,6 +84,8 @@ export interface LiveState {
   messages: string[];
   nonFinitePoses: number;
   replayClip: string | null;
+  /** The replayed clip is left out of the engine's search (false for one-clip databases). */
+  replayHeldOut: boolean;
   spectatorFrames: number;
 }
 
@@ -100,7 +102,7 @@ export class App {
   readonly settings: Settings = { ...DEFAULT_SETTINGS };
   readonly state: LiveState = {
     mode: 'desktop', frames: 0, xrFrames: 0, ready: false, fps: 0, targetFps: null, sessionFps: null,
-    message: '', messages: [], nonFinitePoses: 0, replayClip: null, spectatorFrames: 0,
+    message: '', messages: [], nonFinitePoses: 0, replayClip: null, replayHeldOut: false, spectatorFrames: 0,
   };
   databases: DbEntry[] = [];
 
@@ -115,7 +117,7 @@ export class App {
   private readonly bagSwing: BagSwing;
   private readonly controllers: Record<Side, ControllerView>;
   private readonly debugLabel = new CanvasLabel({ widthM: 0.5, heightM: 0.17, font: 22 });
-  private readonly messageLabel = new CanvasLabel({ widthM: 1.5, heightM: 0.12, font: 34 });
+  private readonly messageLabel = new CanvasLabel({ widthM: 0.9, heightM: 0.2, px: 800, font: 30, mono: false });
   private readonly relaySender: RelaySender | null;
   private readonly relay: RelayReceiver | null;
   private replay: ClipReplay | null = null;
@@ -135,6 +137,7 @@ export class App {
   private debugShownAt = 0;
   private prevHands = new Float64Array(6);
   private mouseDown: { x: number; y: number } | null = null;
+  private labelFollowing = true;
   private readonly handSource: Record<Side, XRInputSource | null> = { left: null, right: null };
   private readonly realPoseSeen: Record<Side, boolean> = { left: false, right: false };
 
@@ -151,9 +154,9 @@ export class App {
 
     this.scene.background = new THREE.Color(0x1d2129);
     this.camera = new THREE.PerspectiveCamera(60, window.innerWidth / window.innerHeight, 0.05, 60);
-    this.camera.position.set(-1.3, 1.85, 2.1);
+    this.camera.position.set(0.45, 1.9, 2.5);
     this.orbit = new OrbitControls(this.camera, r.domElement);
-    this.orbit.target.set(0.15, 1.1, -0.7);
+    this.orbit.target.set(-0.1, 1.1, -0.8);
     this.orbit.maxDistance = 4.5; this.orbit.minDistance = 0.6;
     this.orbit.maxPolarAngle = Math.PI * 0.55;
     this.orbit.enableDamping = true;
@@ -187,7 +190,7 @@ export class App {
     this.debugLabel.mesh.position.set(0, this.panel.heightM / 2 + 0.11, 0);
     this.panel.mesh.add(this.debugLabel.mesh);
     this.debugLabel.set('');
-    this.messageLabel.mesh.position.set(0, 2.38, -2.1);
+    this.messageLabel.mesh.position.set(0, 2.0, -1.6);
     this.scene.add(this.messageLabel.mesh);
     this.messageLabel.set('');
 
@@ -296,6 +299,8 @@ export class App {
     this.camera.position.copy(this.savedCamera); this.orbit.target.copy(this.savedTarget);
     this.camera.quaternion.identity();
     this.orbit.update();
+    this.messageLabel.mesh.position.set(0, 2.0, -1.6);
+    this.messageLabel.mesh.rotation.set(0, 0, 0);
     for (const s of SIDES) { this.controllers[s].group.visible = false; this.panel.setHover(s, null); }
     if (this.opts.dom.enterVr) this.opts.dom.enterVr.textContent = 'Enter VR';
     this.rate.reset();
@@ -349,6 +354,7 @@ export class App {
       const { clip, heldOut } = chooseReplayClip(db);
       this.replay = new ClipReplay(db, clip);
       this.replayHeldOut = heldOut;
+      this.state.replayHeldOut = heldOut;
       this.state.replayClip = this.replay.clip.name;
       this.demoStart = performance.now();
       engine.exclude(heldOut ? clip : null);
@@ -358,6 +364,7 @@ export class App {
       if (token !== this.loadToken) return;
       this.replay = null;
       this.state.replayClip = null;
+      this.state.replayHeldOut = false;
       engine.exclude(null);
       loadEngine(); // the engine reports the failure in its own words
     });
@@ -563,6 +570,7 @@ export class App {
     if (!viewer) return false;
     writeHead(this.input, tMs / 1000, viewer);
     this.eyeHeight = viewer.transform.position.y;
+    this.followHead(viewer.transform);
 
     for (const side of SIDES) {
       const view = this.controllers[side];
@@ -598,6 +606,24 @@ export class App {
       (view.ray.material as THREE.LineBasicMaterial).opacity = hit ? 1 : 0.5;
     }
     return true;
+  }
+
+  /**
+   * The message label floats 1.3 m ahead of the head (heading only, a little above the eyes) and
+   * follows lazily, so an error is seen wherever the user looks without being glued to the view.
+   */
+  private followHead(t: XRRigidTransform): void {
+    const m = this.messageLabel.mesh;
+    if (!m.visible) return;
+    const q = t.orientation;
+    // heading of the head's −Z, projected on the floor
+    const fx = -2 * (q.x * q.z + q.w * q.y), fz = -(1 - 2 * (q.x * q.x + q.y * q.y));
+    const n = Math.hypot(fx, fz) || 1;
+    _v.set(t.position.x + (fx / n) * 1.3, t.position.y + 0.28, t.position.z + (fz / n) * 1.3);
+    const d = m.position.distanceTo(_v);
+    if (d > 0.6) this.labelFollowing = true; else if (d < 0.03) this.labelFollowing = false;
+    if (this.labelFollowing) m.position.lerp(_v, 0.08);
+    m.lookAt(t.position.x, t.position.y + 0.28, t.position.z);
   }
 
   private desktopFrame(timeMs: number, now: number): boolean {
@@ -661,9 +687,11 @@ export class App {
     this.setMessage('', 'ok');
     this.mirror.enabled = f.mirror;
     this.cm.showLegs = f.legs; this.ikAvatar.showLegs = f.legs;
-    this.cm.visible = !!f.coolmoves;
+    this.cmVisible = !!f.coolmoves;
+    this.cm.visible = this.cmVisible;
     if (f.coolmoves) this.cm.update(f.coolmoves);
-    this.ikAvatar.visible = f.avatars !== 'coolmoves' || !f.coolmoves;
+    this.ikVisible = f.avatars !== 'coolmoves' || !f.coolmoves;
+    this.ikAvatar.visible = this.ikVisible;
     this.ikAvatar.offset.set(f.ikOffset[0], f.ikOffset[1], f.ikOffset[2]);
     this.ikAvatar.update(f.ik);
     // Follow the avatar with the orbit target.
@@ -733,6 +761,8 @@ export class App {
       visible: { coolmoves: this.cmVisible, ik: this.ikVisible },
       poses: {
         coolmoves: this.cmVisible ? Array.from(this.cm.shown) : null,
+        /** The Worker's latest pose as it arrived, before the arm re-solve. */
+        worker: this.engine?.latest ? Array.from(this.engine.latest.pose) : null,
         ik: Array.from(this.ikAvatar.shown),
         ikOffset: [this.ikAvatar.offset.x, this.ikAvatar.offset.y, this.ikAvatar.offset.z],
       },

@@ -8,6 +8,8 @@ export interface LabelOptions {
   background?: string;
   color?: string;
   font?: number; // px
+  /** Monospace (default) or sans-serif. */
+  mono?: boolean;
 }
 
 export class CanvasLabel {
@@ -44,15 +46,29 @@ export class CanvasLabel {
     ctx.clearRect(0, 0, canvas.width, canvas.height);
     ctx.fillStyle = this.opts.background ?? 'rgba(16, 20, 28, 0.82)';
     ctx.beginPath(); ctx.roundRect(0, 0, canvas.width, canvas.height, 16); ctx.fill();
-    const lines = text.split('\n');
-    const font = this.opts.font ?? Math.floor(canvas.height / Math.max(2, lines.length + 1));
-    ctx.font = `${font}px monospace`;
+    const font = this.opts.font ?? 32;
+    ctx.font = `${font}px ${this.opts.mono === false ? 'sans-serif' : 'monospace'}`;
+    const lines = wrapLines(ctx, text, canvas.width - font * 1.2);
     ctx.fillStyle = color;
     ctx.textBaseline = 'top';
     ctx.textAlign = 'left';
     const lh = font * 1.25;
-    let y = (canvas.height - lh * lines.length) / 2 + font * 0.1;
-    for (const l of lines) { ctx.fillText(l, font * 0.6, y, canvas.width - font * 1.2); y += lh; }
+    let y = Math.max(font * 0.3, (canvas.height - lh * lines.length) / 2 + font * 0.1);
+    for (const l of lines) { if (y + lh > canvas.height + font * 0.2) break; ctx.fillText(l, font * 0.6, y); y += lh; }
     this.texture.needsUpdate = true;
   }
+}
+
+/** Splits on newlines, then wraps each line to `width` pixels at word boundaries. */
+function wrapLines(ctx: CanvasRenderingContext2D, text: string, width: number): string[] {
+  const out: string[] = [];
+  for (const para of text.split('\n')) {
+    let line = '';
+    for (const word of para.split(' ')) {
+      const t = line ? `${line} ${word}` : word;
+      if (line && ctx.measureText(t).width > width) { out.push(line); line = word; } else line = t;
+    }
+    out.push(line);
+  }
+  return out;
 }

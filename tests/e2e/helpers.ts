@@ -58,8 +58,13 @@ export async function frames(page: Page, n: number, xr = true): Promise<void> {
   await page.waitForFunction(({ key, target }) => (window as any).__coolmoves.state[key] >= target, { key, target }, { timeout: 30_000, polling: 'raf' });
 }
 
-export async function waitFor<T>(page: Page, fn: (s: any) => T, timeout = 30_000): Promise<void> {
-  await page.waitForFunction(`(() => { const s = window.__coolmoves.snapshot(); return !!(${fn.toString()})(s); })()`, null, { timeout, polling: 100 });
+/**
+ * Waits until `fn(snapshot, arg)` is truthy in the page. `fn` is sent as source text, so it may use
+ * only its parameters (pass outside values through `arg`).
+ */
+export async function waitFor<A>(page: Page, fn: (s: any, arg: A) => unknown, timeout = 30_000, arg?: A): Promise<void> {
+  await page.waitForFunction(({ src, arg }) => (0, eval)(`(${src})`)((window as any).__coolmoves.snapshot(), arg),
+    { src: fn.toString(), arg }, { timeout, polling: 100 });
 }
 
 export type Snapshot = any;

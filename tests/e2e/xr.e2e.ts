@@ -59,7 +59,7 @@ describe('immersive-vr session (IWER Quest 3)', () => {
 
   it('the avatars follow a punching trajectory: wrists within 5 cm of the controllers, legs move, no NaN', async () => {
     const steps = 48;
-    let maxCm = 0, maxIk = 0, maxTarget = 0;
+    let maxCm = 0, maxIk = 0, maxTarget = 0, sumRaw = 0, maxRaw = 0;
     const feet: number[][] = [];
     for (let i = 0; i < steps; i++) {
       const { left, right } = handsAt(i);
@@ -74,11 +74,15 @@ describe('immersive-vr session (IWER Quest 3)', () => {
       for (const v of [...cm, ...ik]) expect(Number.isFinite(v)).toBe(true);
       maxCm = Math.max(maxCm, dist(joint(cm, J.leftHand), wl), dist(joint(cm, J.rightHand), wr));
       maxIk = Math.max(maxIk, dist(joint(ik, J.leftHand), wl), dist(joint(ik, J.rightHand), wr));
+      // What the re-solve hides: the Worker's own pose answers an older frame.
+      const raw = Math.max(dist(joint(s.poses.worker, J.leftHand), wl), dist(joint(s.poses.worker, J.rightHand), wr));
+      sumRaw += raw; maxRaw = Math.max(maxRaw, raw);
       feet.push([...joint(cm, J.leftFoot), ...joint(cm, J.rightFoot), ...joint(cm, J.leftLowerLeg), ...joint(cm, J.rightLowerLeg)]);
       if (i === 3) await shot(page, 'xr-punch');
     }
     const range = feet[0].map((_, k) => Math.max(...feet.map((f) => f[k])) - Math.min(...feet.map((f) => f[k])));
-    console.log(`punch: max wrist error CoolMoves ${(maxCm * 100).toFixed(2)} cm, IK ${(maxIk * 100).toFixed(2)} cm, ` +
+    console.log(`punch: max wrist error CoolMoves ${(maxCm * 100).toFixed(2)} cm (Worker pose before the re-solve: ` +
+      `mean ${(sumRaw / steps * 100).toFixed(1)}, max ${(maxRaw * 100).toFixed(1)} cm), IK ${(maxIk * 100).toFixed(2)} cm, ` +
       `target vs independent ${(maxTarget * 1000).toFixed(3)} mm; leg joint ranges (cm) ${range.map((r) => (r * 100).toFixed(1)).join(' ')}`);
     expect(maxTarget).toBeLessThan(0.001);
     expect(maxCm).toBeLessThan(0.05);
@@ -182,7 +186,7 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     const before = (await snapshot(page)).engine.restarts;
     await log.expecting(/crash requested by test hook|Uncaught Error/, async () => {
       await page.evaluate(() => (window as any).__coolmoves.crashWorker());
-      await waitFor(page, (s) => s.engine.restarts > 0 && s.state.messages.some((m: string) => /worker crashed/.test(m)));
+      await waitFor(page, (s, n) => s.engine.restarts > n && s.state.messages.some((m: string) => /worker crashed/.test(m)), 15_000, before);
       await ikKeepsMoving();
       await waitFor(page, (s) => s.engine.state === 'ready' && s.engine.database === 'boxing' && s.visible.coolmoves);
     });
@@ -197,7 +201,7 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     // The CoolMoves pose goes stale: only the IK avatar is drawn, and it keeps following the hands.
     await waitFor(page, (s) => !s.visible.coolmoves && s.visible.ik, 10_000);
     await ikKeepsMoving();
-    await waitFor(page, (s) => s.engine.restarts > before && s.state.messages.some((m: string) => /stopped answering/.test(m)), 15_000);
+    await waitFor(page, (s, n) => s.engine.restarts > n && s.state.messages.some((m: string) => /stopped answering/.test(m)), 15_000, before);
     await shot(page, 'xr-worker-restarting');
     await waitFor(page, (s) => s.engine.state === 'ready' && s.visible.coolmoves, 20_000);
     await coolMovesMoving();
