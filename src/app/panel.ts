@@ -38,6 +38,8 @@ const STYLE_COLS = 3;
 const HOVER_COLORS: Record<PanelHand, string> = { left: '#4fd6ff', right: '#ffd54f', mouse: '#ff9de2' };
 
 const _inv = new THREE.Matrix4();
+/** hit() returns this one object, refilled (the pointers test every frame; nothing is allocated). */
+const _hit: PanelHit = { item: null as unknown as PanelItem, u: 0, distance: 0 };
 const _o = new THREE.Vector3();
 const _d = new THREE.Vector3();
 
@@ -92,7 +94,7 @@ export class Panel {
     this.texture.needsUpdate = true;
   }
 
-  /** Ray (world origin + unit direction) against the panel. */
+  /** Ray (world origin + unit direction) against the panel. The result is reused by the next call. */
   hit(origin: THREE.Vector3, dir: THREE.Vector3): PanelHit | null {
     if (!this.mesh.visible) return null;
     this.mesh.updateWorldMatrix(true, false);
@@ -108,10 +110,12 @@ export class Panel {
     // t is in local units; the panel is not scaled, so it is also metres.
     for (const item of this.items) {
       if (item.enabled && px >= item.x && px <= item.x + item.w && py >= item.y && py <= item.y + item.h) {
-        return { item, u: (px - item.x) / item.w, distance: t };
+        _hit.item = item; _hit.u = (px - item.x) / item.w; _hit.distance = t;
+        return _hit;
       }
     }
-    return { item: PANEL_BACKGROUND, u: 0, distance: t };
+    _hit.item = PANEL_BACKGROUND; _hit.u = 0; _hit.distance = t;
+    return _hit;
   }
 
   /** World position of an item's centre (or of (u, 0.5) within it). */

@@ -146,18 +146,27 @@ export const dist = (a: ArrayLike<number>, b: ArrayLike<number>): number => Math
 export const joint = (pose: number[], j: number): Vec3 => [pose[3 * j], pose[3 * j + 1], pose[3 * j + 2]];
 
 /**
- * Aims the right controller's ray at a panel item from a point in front of it and presses the trigger
- * (IWER fires `select` when the trigger goes from 0 to pressed at a frame start).
+ * Aims the right controller's (or tracked hand's) ray at a panel item from a point in front of it and
+ * presses the trigger or pinches (IWER fires `select` when the value goes from 0 to pressed at a frame
+ * start; for hands the pinch is the select action, as on a Quest).
  */
-export async function pressPanelItem(page: Page, id: string, u = 0.5): Promise<void> {
+export async function pressPanelItem(page: Page, id: string, u = 0.5, input: 'controller' | 'hand' = 'controller'): Promise<void> {
   const target = await page.evaluate(({ id, u }) => (window as any).__coolmoves.panelPoint(id, u), { id, u }) as Vec3 | null;
   if (!target) throw new Error(`panel item ${id} not found`);
   const from: Vec3 = [0.3, 1.3, -0.15];
-  await setDevice(page, { right: from, rightQ: lookAt(from, target) });
+  const q = lookAt(from, target);
+  await page.evaluate(({ from, q, input }) => {
+    const d = (window as any).__iwerDevice, t = input === 'hand' ? d.hands.right : d.controllers.right;
+    t.position.set(...from); t.quaternion.set(...q);
+  }, { from, q, input });
   await page.waitForFunction((id) => (window as any).__coolmoves.snapshot().hover.right === id, id, { timeout: 10_000, polling: 'raf' });
-  await page.evaluate(() => (window as any).__iwerDevice.controllers.right.updateButtonValue('trigger', 1));
+  const press = (v: number) => page.evaluate(({ v, input }) => {
+    const d = (window as any).__iwerDevice;
+    if (input === 'hand') d.hands.right.updatePinchValue(v); else d.controllers.right.updateButtonValue('trigger', v);
+  }, { v, input });
+  await press(1);
   await frames(page, 2);
-  await page.evaluate(() => (window as any).__iwerDevice.controllers.right.updateButtonValue('trigger', 0));
+  await press(0);
   await frames(page, 2);
 }
 

@@ -93,6 +93,40 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     expect(s.rejectedPoses).toEqual({ coolmoves: 0, ik: 0 });
   });
 
+  it('a continuous punch: the re-solve hides the Worker\'s frame of delay at the wrist', async () => {
+    await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.17, 1.36, -0.24], right: [0.17, 1.35, -0.22], leftQ: ID, rightQ: ID });
+    await frames(page, 4);
+    // IWER animates the controller frame by frame; the page records, every frame, how far the drawn
+    // wrist and the Worker's raw wrist are from this frame's wrist target.
+    const r = await page.evaluate(async () => {
+      const w = window as any, d = w.__iwerDevice;
+      const rows: number[][] = [];
+      let run = true;
+      const J_RIGHT_HAND = 12;
+      const sample = () => {
+        const s = w.__coolmoves.snapshot();
+        const t = s.wristTargets.right, cm = s.poses.coolmoves, raw = s.poses.worker;
+        if (t && cm && raw) {
+          const e = (p: number[]) => Math.hypot(p[3 * J_RIGHT_HAND] - t[0], p[3 * J_RIGHT_HAND + 1] - t[1], p[3 * J_RIGHT_HAND + 2] - t[2]);
+          rows.push([e(cm), e(raw)]);
+        }
+        if (run) requestAnimationFrame(sample);
+      };
+      requestAnimationFrame(sample);
+      await d.remote.dispatch('animate_to', { device: 'controller-right', position: { x: 0.08, y: 1.42, z: -0.55 }, duration: 0.6 });
+      await d.remote.dispatch('animate_to', { device: 'controller-right', position: { x: 0.17, y: 1.35, z: -0.22 }, duration: 0.6 });
+      run = false;
+      return rows;
+    });
+    const drawn = r.map((x) => x[0]), raw = r.map((x) => x[1]);
+    const mean = (a: number[]) => a.reduce((p, v) => p + v, 0) / a.length;
+    console.log(`continuous punch over ${r.length} frames: drawn wrist error mean ${(mean(drawn) * 100).toFixed(2)} max ${(Math.max(...drawn) * 100).toFixed(2)} cm; ` +
+      `Worker pose without the re-solve mean ${(mean(raw) * 100).toFixed(2)} max ${(Math.max(...raw) * 100).toFixed(2)} cm`);
+    expect(r.length).toBeGreaterThan(10);
+    expect(Math.max(...drawn)).toBeLessThan(0.05);
+    expect(mean(raw)).toBeGreaterThan(mean(drawn));
+  });
+
   it('the in-headset panel switches the activity by controller ray + trigger', async () => {
     await setDevice(page, { head: [0, 1.6, 0], headQ: ID });
     await pressPanelItem(page, 'db:basketball');
@@ -107,6 +141,18 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     expect(s.attribution).toMatch(/CC BY-NC 4\.0/);
     await pressPanelItem(page, 'db:walk-happy');
     await waitFor(page, (s) => s.engine.state === 'ready' && s.engine.database === 'walk-happy');
+    // The strength slider and the height calibration ("stand straight and press": eyes + 0.1 m).
+    await pressPanelItem(page, 'slider:strength', 0.27);
+    expect((await snapshot(page)).settings.strength).toBeCloseTo(0.25, 5);
+    await pressPanelItem(page, 'slider:strength', 0.995);
+    expect((await snapshot(page)).settings.strength).toBe(1);
+    await setDevice(page, { head: [0, 1.62, 0] });
+    await frames(page, 2);
+    await pressPanelItem(page, 'calibrate');
+    expect((await snapshot(page)).settings.height).toBeCloseTo(1.72, 5);
+    await setDevice(page, { head: [0, 1.6, 0] });
+    await pressPanelItem(page, 'calibrate');
+    expect((await snapshot(page)).settings.height).toBeCloseTo(1.7, 5);
     await setDevice(page, { headQ: [0, -0.38, 0, 0.925] }); // look at the panel, for the picture
     await frames(page, 3);
     await shot(page, 'xr-panel');
@@ -182,6 +228,26 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     expect(dist(joint(s.poses.ik, J.leftHand), wristFromRay(GRIP.left, left, ID))).toBeLessThan(0.05);
   });
 
+  it('hand tracking: wrists from the wrist joints, a pinch selects on the panel', async () => {
+    await page.evaluate(() => { (window as any).__iwerDevice.primaryInputMode = 'hand'; });
+    await frames(page, 6);
+    let s = await snapshot(page);
+    expect(s.wristTargets.left).not.toBeNull();
+    expect(s.wristTargets.right).not.toBeNull();
+    const legs = s.settings.legs;
+    await pressPanelItem(page, 'toggle:legs', 0.5, 'hand');
+    s = await snapshot(page);
+    expect(s.settings.legs).toBe(!legs);
+    await pressPanelItem(page, 'toggle:legs', 0.5, 'hand');
+    expect((await snapshot(page)).settings.legs).toBe(legs);
+    for (const v of [...s.poses.coolmoves, ...s.poses.ik]) expect(Number.isFinite(v)).toBe(true);
+    await page.evaluate(() => { (window as any).__iwerDevice.primaryInputMode = 'controller'; });
+    await setDevice(page, { left: [-0.18, 1.36, -0.3], right: [0.18, 1.36, -0.3], leftQ: ID, rightQ: ID });
+    await frames(page, 6);
+    s = await snapshot(page);
+    expect(dist(s.wristTargets.right, wristFromRay(GRIP.right, [0.18, 1.36, -0.3], ID))).toBeLessThan(1e-3);
+  });
+
   it('a crashed Worker: the IK avatar keeps moving, a message shows, the Worker comes back', async () => {
     const before = (await snapshot(page)).engine.restarts;
     await log.expecting(/crash requested by test hook|Uncaught Error/, async () => {
@@ -235,6 +301,24 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     await context.unroute('**/running.cmdb');
     const s = await snapshot(page);
     expect(s.state.message).toBe('');
+  });
+
+  it('the emulator\'s keyboard driver walks the headset and throws a jab', async () => {
+    const before = await page.evaluate(() => { const d = (window as any).__iwerDevice; return [d.position.z, d.controllers.right.position.z]; });
+    await page.keyboard.down('KeyW');
+    await frames(page, 8);
+    await page.keyboard.up('KeyW');
+    const after = await page.evaluate(() => (window as any).__iwerDevice.position.z);
+    expect(after).toBeLessThan(before[0] - 0.02); // walked forward (−Z)
+    await page.keyboard.press('KeyK');
+    let reach = 0;
+    for (let i = 0; i < 6; i++) {
+      await frames(page, 1);
+      const z = await page.evaluate(() => (window as any).__iwerDevice.controllers.right.position.z);
+      reach = Math.max(reach, before[1] - z);
+    }
+    expect(reach).toBeGreaterThan(0.1);
+    await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.18, 1.36, -0.3], right: [0.18, 1.36, -0.3], leftQ: ID, rightQ: ID });
   });
 
   it('had no console errors', () => {
