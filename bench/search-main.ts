@@ -30,11 +30,18 @@ function loadSources(root: string): Source[] {
   for (const entry of index.databases) {
     if (wanted !== undefined && !wanted.includes(entry.name)) continue;
     const db = readMotionDatabase(readFileSync(join(root, 'public', 'motiondb', entry.file)));
-    // Group by trial: a trial split into several clips is held out as a whole.
+    // Group by trial: a trial split into several clips is held out as a whole. A single-trial database
+    // (boxing) is split into the first and second half of each clip instead.
     const trials = new Map<string, number>();
     const clipTrial = db.meta.clips.map((c) => { if (!trials.has(c.trial)) trials.set(c.trial, trials.size); return trials.get(c.trial)!; });
-    const rowGroup = Int32Array.from(db.windowClip, (c) => clipTrial[c]);
-    sources.push({ name: entry.name, hands: [{ hand: 'left', features: db.left }, { hand: 'right', features: db.right }], rowGroup, groups: trials.size, isQuery: (r) => db.windowAug[r] === 1 });
+    const halves = trials.size === 1;
+    const rowGroup = halves
+      ? Int32Array.from(db.windowFrame, (f, r) => (f < db.meta.clips[db.windowClip[r]].frames / 2 ? 0 : 1))
+      : Int32Array.from(db.windowClip, (c) => clipTrial[c]);
+    sources.push({
+      name: entry.name + (halves ? ' (halves)' : ''), hands: [{ hand: 'left', features: db.left }, { hand: 'right', features: db.right }],
+      rowGroup, groups: halves ? 2 : trials.size, isQuery: (r) => db.windowAug[r] === 1,
+    });
   }
   return sources;
 }

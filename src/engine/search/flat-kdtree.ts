@@ -18,7 +18,7 @@ import { buildFlatTree, boxWithin } from './flat-tree.ts';
 import { candidatesOf, checkFeatures, pcaDimsOf, rowMapOf } from './common.ts';
 import { rerank } from './rerank.ts';
 
-export const FLAT_KDTREE_DEFAULTS = { leafSize: 16, residualBlocks: 3, candidates: 32, exact: true };
+export const FLAT_KDTREE_DEFAULTS = { leafSize: 24, residualBlocks: 0, candidates: 32, exact: true, splitDims: 3 };
 
 export function buildFlatKdTree(features: HandFeatures, options?: SearchOptions): KnnIndex {
   checkFeatures(features);
@@ -29,7 +29,8 @@ export function buildFlatKdTree(features: HandFeatures, options?: SearchOptions)
   const C = candidatesOf(options, FLAT_KDTREE_DEFAULTS.candidates);
   const proj = buildProjection(features, pcaDimsOf(features, options), options?.residualBlocks ?? FLAT_KDTREE_DEFAULTS.residualBlocks);
   const B = proj.coords;
-  const tree = buildFlatTree(proj.points, n, B, leafSize);
+  const splitDims = Math.max(1, Math.min(B, Math.floor(options?.splitDims ?? FLAT_KDTREE_DEFAULTS.splitDims)));
+  const tree = buildFlatTree(proj.points, n, B, leafSize, splitDims);
   const { perm, start, end, right, box } = tree;
 
   // Tree-ordered copies: coordinates, full features, and the row id each position stands for.

@@ -3,8 +3,13 @@
 // Nodes are numbered in depth-first order, so a node's left child is node + 1 and only the right child is
 // stored. Each node covers a contiguous range [start, end) of the permuted rows and keeps its bounding box
 // (min and max per coordinate, interleaved), which gives a tighter lower bound than the split planes alone.
-// Splits are at the median of the coordinate with the widest spread, so leaves hold between leafSize/2 and
-// leafSize rows and the depth is ≈ log2(2n / leafSize). The build is deterministic (median-of-three quickselect).
+// Splits are at the median of the coordinate with the widest spread among the first `splitCoords` (the
+// leading principal components), so leaves hold between leafSize/2 and leafSize rows and the depth is
+// ≈ log2(2n / leafSize). Why not split on any coordinate: with ~10 levels a tree over 15 coordinates splits
+// each about once and every box stays wide in most of them; splitting the 3–4 leading components over and
+// over gives boxes that are tight where the data varies most (on basketball: half the rows visited). The boxes
+// still cover every coordinate, so the bound uses all of them. The build is deterministic (median-of-three
+// quickselect).
 
 export interface FlatTree {
   nodes: number;
@@ -19,7 +24,7 @@ export interface FlatTree {
   box: Float32Array;
 }
 
-export function buildFlatTree(points: Float32Array, n: number, coords: number, leafSize: number): FlatTree {
+export function buildFlatTree(points: Float32Array, n: number, coords: number, leafSize: number, splitCoords = coords): FlatTree {
   const perm = new Int32Array(n);
   for (let i = 0; i < n; i++) perm[i] = i;
   const start: number[] = [], end: number[] = [], right: number[] = [], boxes: number[] = [];
@@ -34,7 +39,7 @@ export function buildFlatTree(points: Float32Array, n: number, coords: number, l
       for (let i = lo; i < hi; i++) { const v = points[perm[i] * coords + c]; if (v < min) min = v; if (v > max) max = v; }
       if (hi === lo) { min = 0; max = 0; }
       boxes.push(min, max);
-      if (max - min > spread) { spread = max - min; widest = c; }
+      if (c < splitCoords && max - min > spread) { spread = max - min; widest = c; }
     }
     if (hi - lo > leafSize && spread > 0) {
       const mid = (lo + hi) >> 1;

@@ -19,6 +19,8 @@ export interface SearchOptions {
   pcaDims?: number;
   /** flat-kdtree: most rows per leaf bucket. */
   leafSize?: number;
+  /** flat-kdtree: split only on the first this-many PCA coordinates (the leading components). */
+  splitDims?: number;
   /**
    * PCA backends: append the norms of the PCA residual over this many contiguous blocks of dims as extra
    * coordinates (0 = plain PCA). Keeps the PCA distance a lower bound of the full distance, and tightens it.
