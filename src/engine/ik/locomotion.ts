@@ -165,7 +165,9 @@ export class Locomotion {
     for (let side = 0; side < 2; side++) {
       const b = side * STRIDE;
       if (!s[b + STEPPING]) continue;
-      const tt = Math.min(1, s[b + T] + dt / o.stepDuration);
+      // (Snap the last bit: n frames of dt/duration can sum to 0.999… and cost a frame.)
+      let tt = s[b + T] + dt / o.stepDuration;
+      if (tt > 1 - 1e-9) tt = 1;
       s[b + T] = tt;
       const landX = t[3 * side] + lx, landZ = t[3 * side + 1] + lz, landYaw = t[3 * side + 2];
       const e = tt * tt * (3 - 2 * tt);
