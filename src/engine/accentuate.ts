@@ -263,7 +263,9 @@ export class Accentuator implements PoseSolver {
         for (let i = 0; i < POSE_FLOATS; i++) out[i] = this.ikPose[i] + s * (out[i] - this.ikPose[i]);
         for (let j = 1; j < JOINT_COUNT; j++) {
           const p = 3 * PARENTS[j];
-          const ik = Math.hypot(this.ikPose[3 * j] - this.ikPose[p], this.ikPose[3 * j + 1] - this.ikPose[p + 1], this.ikPose[3 * j + 2] - this.ikPose[p + 2]);
+          // (Math.hypot would allocate its arguments on every call.)
+          const dx = this.ikPose[3 * j] - this.ikPose[p], dy = this.ikPose[3 * j + 1] - this.ikPose[p + 1], dz = this.ikPose[3 * j + 2] - this.ikPose[p + 2];
+          const ik = Math.sqrt(dx * dx + dy * dy + dz * dz);
           this.mixedLengths[j] = ik + s * (this.lengths[j] - ik);
         }
         enforceBoneLengths(out, this.mixedLengths, this.scratch);
@@ -271,7 +273,7 @@ export class Accentuator implements PoseSolver {
       }
       this.pullHands(out, input, s < 1 ? this.mixedLengths : this.lengths);
       const minHinge = P.minHingeDegrees * Math.PI / 180;
-      for (const [a, b, c] of HINGES) limitHingeAngle(out, a, b, c, minHinge);
+      for (let i = 0; i < HINGES.length; i++) limitHingeAngle(out, HINGES[i][0], HINGES[i][1], HINGES[i][2], minHinge);
     } else {
       out.set(this.ikPose);
     }
@@ -289,11 +291,12 @@ export class Accentuator implements PoseSolver {
   private pullHands(pose: Float32Array, input: Float64Array, lengths: Float64Array): void {
     const pull = this.params.handPull;
     if (pull <= 0) return;
-    const arms = [
-      [J.leftUpperArm, J.leftLowerArm, J.leftHand, IN_LEFT_POS, IN_LEFT_TRACKED],
-      [J.rightUpperArm, J.rightLowerArm, J.rightHand, IN_RIGHT_POS, IN_RIGHT_TRACKED],
-    ] as const;
-    for (const [a, b, c, pos, tracked] of arms) {
+    for (let arm = 0; arm < 2; arm++) {
+      const a = arm === 0 ? J.leftUpperArm : J.rightUpperArm;
+      const b = arm === 0 ? J.leftLowerArm : J.rightLowerArm;
+      const c = arm === 0 ? J.leftHand : J.rightHand;
+      const pos = arm === 0 ? IN_LEFT_POS : IN_RIGHT_POS;
+      const tracked = arm === 0 ? IN_LEFT_TRACKED : IN_RIGHT_TRACKED;
       // An untracked hand's target is the IK pose's relaxed hand, not the stale controller.
       const fromIk = input[tracked] === 0;
       const src = fromIk ? this.ikPose : null;
@@ -309,7 +312,10 @@ export class Accentuator implements PoseSolver {
 
   private graftArm(pose: Float32Array, arm: readonly number[]): void {
     const ch = 3 * J.chest;
-    for (const j of arm) for (let a = 0; a < 3; a++) pose[3 * j + a] = this.ikPose[3 * j + a] - this.ikPose[ch + a] + pose[ch + a];
+    for (let i = 0; i < arm.length; i++) {
+      const j = arm[i];
+      for (let a = 0; a < 3; a++) pose[3 * j + a] = this.ikPose[3 * j + a] - this.ikPose[ch + a] + pose[ch + a];
+    }
   }
 }
 

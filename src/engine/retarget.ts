@@ -47,7 +47,7 @@ export function referenceHeight(db: MotionDatabase): number {
  * A zero-length source bone points straight down.
  */
 export function enforceBoneLengths(pose: Float32Array, lengths: ArrayLike<number>, scratch: Float32Array): void {
-  scratch.set(pose.subarray(0, POSE_FLOATS));
+  for (let i = 0; i < POSE_FLOATS; i++) scratch[i] = pose[i]; // (subarray() would allocate a view per call)
   for (let j = 1; j < JOINT_COUNT; j++) {
     const p = PARENTS[j];
     let dx = scratch[3 * j] - scratch[3 * p];
