@@ -56,24 +56,42 @@ async function main(): Promise<void> {
   const root = join(dirname(fileURLToPath(import.meta.url)), '..', '..');
   const ks = (arg('k') ?? '5,10').split(',').map(Number);
   const folds = Number(arg('folds') ?? 4);
-  const hands = arg('hand')?.split(',');
+  const hands = arg('hand')?.split(',') ?? ['left', 'right'];
+  // Both hands' folds in one measurement by default (one row per database, k and backend); --separate-hands
+  // gives one table per hand.
+  const separate = process.argv.includes('--separate-hands');
+  const budgetMs = Number(arg('budget') ?? 4000);
   const gc = await loadGc();
   console.log(`# search benchmark — ${os.cpus()[0]?.model ?? 'cpu'} × ${os.cpus().length}, Node ${process.version}, ${new Date().toISOString()}`);
-  const all: Array<{ db: string; hand: string; k: number; n: number; queries: number; rows: BenchRow[] }> = [];
+  console.log(`# leave-one-trial-out (halves for single-trial databases), up to ${folds} held-out trials per database, queries = their un-augmented windows, maxDist = ∞`);
+  const all: Array<{ db: string; hand: string; k: number; windows: number; indexRows: number; queries: number; rows: BenchRow[] }> = [];
+  const summary: string[] = [];
   for (const src of loadSources(root)) {
     const groups = pickGroups(src.groups, folds);
-    for (const { hand, features } of src.hands) {
-      if (hands !== undefined && !hands.includes(hand)) continue;
-      const fs = leaveOneGroupOut(features, src.rowGroup, groups, src.isQuery);
-      const n = Math.round(fs.reduce((s, f) => s + f.features.n, 0) / fs.length);
-      const q = fs.reduce((s, f) => s + f.queries.length / features.dims, 0);
+    const sets = src.hands.filter((h) => hands.includes(h.hand)).map((h) => ({ hand: h.hand, windows: h.features.n, folds: leaveOneGroupOut(h.features, src.rowGroup, groups, src.isQuery) }));
+    const runs = separate ? sets.map((s) => [s]) : [sets];
+    for (const run of runs) {
+      const fs = run.flatMap((s) => s.folds);
+      if (fs.length === 0 || fs.every((f) => f.queries.length === 0 || f.features.n === 0)) continue;
+      const dims = fs[0].features.dims;
+      const indexRows = Math.round(fs.reduce((s, f) => s + f.features.n, 0) / fs.length);
+      const q = fs.reduce((s, f) => s + f.queries.length / dims, 0);
+      const hand = run.map((s) => s.hand).join('+');
       for (const k of ks) {
-        const rows = benchSearchFolds(fs, k, { gc: gc ?? undefined });
-        all.push({ db: src.name, hand, k, n, queries: q, rows });
-        console.log(`\n## ${src.name}, ${hand} hand, k = ${k}: ${features.n} windows (index ≈ ${n} rows per fold), ${groups.length} held-out trials, ${q} queries, PCA ${features.pcaDims}`);
+        const rows = benchSearchFolds(fs, k, { gc: gc ?? undefined, budgetMs });
+        all.push({ db: src.name, hand, k, windows: run[0].windows, indexRows, queries: q, rows });
+        console.log(`\n## ${src.name}, ${hand}, k = ${k}: ${run[0].windows} windows, index ≈ ${indexRows} rows per fold, ${groups.length} held-out groups, ${q} queries`);
         console.log(formatTable(rows));
+        for (const r of rows) {
+          summary.push(`| ${src.name} | ${hand} | ${indexRows} | ${k} | ${r.backend} | ${r.buildMs.toFixed(1)} | ${r.medianUs.toFixed(1)} | ${r.p99Us.toFixed(0)} | ${r.recall.toFixed(3)} | ${r.speedupVsBrute.toFixed(2)}× | ${r.heapBytesPerQuery === null ? '–' : r.heapBytesPerQuery.toFixed(0)} |`);
+        }
       }
     }
+  }
+  if (process.argv.includes('--markdown')) {
+    console.log('\n| database | hands | index rows | k | backend | build ms | median µs | p99 µs | recall@k | speed-up | alloc B/query |');
+    console.log('|---|---|--:|--:|---|--:|--:|--:|--:|--:|--:|');
+    for (const line of summary) console.log(line);
   }
   if (process.argv.includes('--json')) console.log(JSON.stringify(all));
 }

@@ -41,7 +41,7 @@ export interface BenchRow {
   queries: number;
   exact: boolean;
   /**
-   * Young-generation bytes per query over one pass (≤ 300 queries) after a full GC: ≈ 0 means no allocation
+   * Young-generation bytes per query over a pass of ~150 ms (the least of three) after a full GC: ≈ 0 means no allocation
    * (a lower bound if the pass itself triggered a scavenge); null without gc.
    */
   heapBytesPerQuery: number | null;
@@ -112,12 +112,19 @@ export function benchSearchFolds(folds: BenchFold[], k: number, opts: BenchOptio
       }
       // Young-generation growth over one pass after a full collection: per-query garbage lands there first,
       // while the JIT's code and feedback go to other spaces, so ≈ 0 means the queries allocate nothing.
-      if (gc !== undefined) {
-        const m = Math.min(q, 300);
-        gc();
-        const b0 = newSpaceUsed(), h0 = newSpaceUsed(); // b0 → h0: what reading the statistics costs
-        for (let i = 0; i < m; i++) query(i);
-        heapBytes += newSpaceUsed() - h0 - (h0 - b0); heapQueries += m;
+      // Two passes, the smaller counts: the first can still hold the optimising JIT's one-off garbage.
+      if (gc !== undefined && q > 0) {
+        // ~150 ms per pass (50 … 1000 queries, cycling), three passes, the least counts.
+        const perQuery = (performance.now() - tw) / q;
+        const m = Math.max(50, Math.min(1000, Math.round(150 / Math.max(perQuery, 1e-3))));
+        let least = Infinity;
+        for (let pass = 0; pass < 3; pass++) {
+          gc();
+          const b0 = newSpaceUsed(), h0 = newSpaceUsed(); // b0 → h0: what reading the statistics costs
+          for (let i = 0; i < m; i++) query(i % q);
+          least = Math.min(least, newSpaceUsed() - h0 - (h0 - b0));
+        }
+        heapBytes += least; heapQueries += m;
       }
       const start = performance.now();
       for (let r = 0; r < reps; r++) {
