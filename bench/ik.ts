@@ -43,7 +43,8 @@ export function scriptedFrame(t: number, out: Float64Array, height = 1.7): void 
     const ph = tau * 0.6 * t + side * Math.PI;
     const ext = Math.pow(Math.max(0, Math.sin(ph)), 3);
     // Hand in the body frame (x right, y up, z back) relative to the head.
-    const lx = sg * (0.18 - 0.1 * ext) * s, ly = (-0.2 + 0.05 * ext) * s, lz = (-0.2 - 0.45 * ext) * s;
+    // Guard at the chin (0.22 m in front), punch to 0.48 m: about 85 % of the arm's reach from the shoulder.
+    const lx = sg * (0.17 - 0.08 * ext) * s, ly = (-0.2 + 0.05 * ext) * s, lz = (-0.22 - 0.26 * ext) * s;
     const wx = cx + lx * c + lz * sn, wz = cz - lx * sn + lz * c;
     const pos = side === 0 ? IN_LEFT_POS : IN_RIGHT_POS, quat = side === 0 ? IN_LEFT_QUAT : IN_RIGHT_QUAT;
     out[pos] = wx; out[pos + 1] = hy + ly; out[pos + 2] = wz;

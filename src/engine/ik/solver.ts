@@ -10,7 +10,8 @@
 //   4. spine: hung from the head with exact lengths, leaning over the feet, pelvis following (torso.ts);
 //   5. legs: two-bone hip → ankle onto the (possibly stepping) feet, knees towards the feet's toes;
 //   6. arms: clavicle lift, two-bone shoulder → wrist onto the controller, elbow hints (arms.ts); an
-//      untracked controller blends over trackBlendTime to a relaxed pose relative to the chest;
+//      untracked controller blends (relaxBlendTime) to a relaxed pose relative to the chest, and back onto
+//      the controller (trackBlendTime) when tracking returns;
 //   7. output: float32 copy; a last guard replaces anything non-finite or > 3 m from the head with the
 //      rest pose at the head (it should never trip; state.guardTrips counts it).
 // Everything runs in float64 scratch owned by the instance: solve() allocates nothing. Calls inside the
@@ -39,8 +40,10 @@ import {
 import { twoBone } from './two-bone.ts';
 
 export interface IkOptions extends LocomotionOptions, TorsoOptions, BodyYawOptions, ArmOptions {
-  /** Seconds for a hand to blend between its controller and the relaxed pose when tracking changes. */
+  /** Seconds for a hand to blend from the relaxed pose onto its controller when tracking returns… */
   trackBlendTime: number;
+  /** …and from the controller down to the relaxed pose when tracking is lost (slower: a lost hand drifts down, it does not drop). */
+  relaxBlendTime: number;
   /** A controller further than this × height from the head is a tracking glitch: treated as untracked. */
   maxHandDistance: number;
   /** Coordinates beyond ±this (metres) are garbage: the last good value is kept. */
@@ -52,6 +55,7 @@ export interface IkOptions extends LocomotionOptions, TorsoOptions, BodyYawOptio
 export const DEFAULT_IK: IkOptions = {
   ...DEFAULT_LOCOMOTION, ...DEFAULT_TORSO, ...DEFAULT_BODY_YAW, ...DEFAULT_ARM,
   trackBlendTime: 0.3,
+  relaxBlendTime: 0.8,
   maxHandDistance: 1.5,
   maxCoordinate: 1e4,
   maxHeelLift: (50 * Math.PI) / 180,
@@ -218,9 +222,9 @@ export class IkSolver implements PoseSolver {
     this.prevHead.set(head);
 
     // Tracked weights ramp linearly (so they reach exactly 1 and the hands are then exact).
-    const ramp = o.trackBlendTime > 0 ? dt / o.trackBlendTime : 1;
+    const up = o.trackBlendTime > 0 ? dt / o.trackBlendTime : 1, down = o.relaxBlendTime > 0 ? dt / o.relaxBlendTime : 1;
     for (let side = 0; side < 2; side++) {
-      const w = f[F_TRACK_W + side] + (this.tracked[side] ? ramp : -ramp);
+      const w = f[F_TRACK_W + side] + (this.tracked[side] ? up : -down);
       f[F_TRACK_W + side] = w < 0 ? 0 : w > 1 ? 1 : w;
     }
 
