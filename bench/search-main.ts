@@ -83,14 +83,14 @@ async function main(): Promise<void> {
         console.log(`\n## ${src.name}, ${hand}, k = ${k}: ${run[0].windows} windows, index ≈ ${indexRows} rows per fold, ${groups.length} held-out groups, ${q} queries`);
         console.log(formatTable(rows));
         for (const r of rows) {
-          summary.push(`| ${src.name} | ${hand} | ${indexRows} | ${k} | ${r.backend} | ${r.buildMs.toFixed(1)} | ${r.medianUs.toFixed(1)} | ${r.p99Us.toFixed(0)} | ${r.recall.toFixed(3)} | ${r.speedupVsBrute.toFixed(2)}× | ${r.heapBytesPerQuery === null ? '–' : r.heapBytesPerQuery.toFixed(0)} |`);
+          summary.push(`| ${src.name} | ${hand} | ${indexRows} | ${k} | ${r.label} | ${r.buildMs.toFixed(1)} | ${r.medianUs.toFixed(1)} | ${r.p99Us.toFixed(0)} | ${r.p99BestUs.toFixed(0)} | ${r.recall.toFixed(3)} | ${r.speedupVsBrute.toFixed(2)}× | ${r.heapBytesPerQuery === null ? '–' : r.heapBytesPerQuery.toFixed(0)} |`);
         }
       }
     }
   }
   if (process.argv.includes('--markdown')) {
-    console.log('\n| database | hands | index rows | k | backend | build ms | median µs | p99 µs | recall@k | speed-up | alloc B/query |');
-    console.log('|---|---|--:|--:|---|--:|--:|--:|--:|--:|--:|');
+    console.log('\n| database | hands | index rows | k | backend | build ms | median µs | p99 µs | p99 best-of-reps µs | recall@k | speed-up | alloc B/query |');
+    console.log('|---|---|--:|--:|---|--:|--:|--:|--:|--:|--:|--:|');
     for (const line of summary) console.log(line);
   }
   if (process.argv.includes('--json')) console.log(JSON.stringify(all));

@@ -31,10 +31,19 @@ export interface BenchOptions {
 }
 
 export interface BenchRow {
-  backend: string;
+  /** The backend measured; the first row of a backend is its default configuration. */
+  backend: SearchBackend;
+  /** Backend and options, e.g. "flat-kdtree C32". */
+  label: string;
+  options?: SearchOptions;
   buildMs: number;
   medianUs: number;
   p99Us: number;
+  /**
+   * p99 over queries of each query's fastest repetition: the hard queries' cost without the machine's
+   * sporadic stalls (preemption on a shared machine), which dominate p99Us.
+   */
+  p99BestUs: number;
   recall: number;
   speedupVsBrute: number;
   /** Timed queries (over all folds and passes). */
@@ -47,13 +56,14 @@ export interface BenchRow {
   heapBytesPerQuery: number | null;
 }
 
+/** One row per backend with its defaults (first), plus the approximate flat-kdtree mode. */
 export const DEFAULT_VARIANTS: BenchVariant[] = [
   { label: 'brute', backend: 'brute' },
   { label: 'brute-abandon', backend: 'brute-abandon' },
   { label: 'kdtree-js', backend: 'kdtree-js' },
   { label: 'kdtree-js-pca C32', backend: 'kdtree-js-pca', options: { candidates: 32 } },
   { label: 'pca-scan C32', backend: 'pca-scan', options: { candidates: 32 } },
-  { label: 'flat-kdtree exact', backend: 'flat-kdtree', options: { exact: true } },
+  { label: 'flat-kdtree exact', backend: 'flat-kdtree' }, // its defaults: exact
   { label: 'flat-kdtree C32', backend: 'flat-kdtree', options: { exact: false, candidates: 32 } },
   { label: 'mnemonist-kdtree', backend: 'mnemonist-kdtree' },
 ];
@@ -86,7 +96,7 @@ export function benchSearchFolds(folds: BenchFold[], k: number, opts: BenchOptio
   const rows: BenchRow[] = [];
   for (const v of variants) {
     let buildMs = 0, hits = 0, wanted = 0, heapBytes = 0, heapQueries = 0, exact = true;
-    const times: number[] = [];
+    const times: number[] = [], best: number[] = [];
     const perFoldBudget = budgetMs / folds.length;
     folds.forEach((fold, f) => {
       const dims = fold.features.dims, q = fold.queries.length / dims;
@@ -127,20 +137,26 @@ export function benchSearchFolds(folds: BenchFold[], k: number, opts: BenchOptio
         heapBytes += least; heapQueries += m;
       }
       const start = performance.now();
+      const fastest = new Float64Array(q).fill(Infinity);
       for (let r = 0; r < reps; r++) {
         for (let i = 0; i < q; i++) {
           const a = performance.now();
           query(i);
-          times.push(performance.now() - a);
+          const t = performance.now() - a;
+          times.push(t);
+          if (t < fastest[i]) fastest[i] = t;
           if (a - start > perFoldBudget && times.length >= 30) break;
         }
         if (performance.now() - start > perFoldBudget) break;
       }
+      for (const t of fastest) if (t !== Infinity) best.push(t);
     });
     times.sort((a, b) => a - b);
-    const at = (p: number) => times[Math.min(times.length - 1, Math.floor(p * times.length))] * 1000;
+    best.sort((a, b) => a - b);
+    const pct = (xs: number[], p: number) => xs[Math.min(xs.length - 1, Math.floor(p * xs.length))] * 1000;
+    const at = (p: number) => pct(times, p);
     rows.push({
-      backend: v.label, buildMs: buildMs / folds.length, medianUs: at(0.5), p99Us: at(0.99),
+      backend: v.backend, label: v.label, options: v.options, buildMs: buildMs / folds.length, medianUs: at(0.5), p99Us: at(0.99), p99BestUs: pct(best, 0.99),
       recall: wanted > 0 ? Math.min(1, hits / wanted) : 1, speedupVsBrute: 0, queries: times.length, exact,
       heapBytesPerQuery: gc !== undefined && heapQueries > 0 ? Math.max(0, heapBytes / heapQueries) : null,
     });
@@ -168,8 +184,8 @@ export function leaveOneGroupOut(features: HandFeatures, rowGroup: Int32Array, g
 
 /** A fixed-width text table of bench rows. */
 export function formatTable(rows: BenchRow[]): string {
-  const head = ['backend', 'build ms', 'median µs', 'p99 µs', 'recall', 'speed-up', 'exact', 'alloc B/q', 'queries'];
-  const body = rows.map((r) => [r.backend, r.buildMs.toFixed(1), r.medianUs.toFixed(1), r.p99Us.toFixed(1), r.recall.toFixed(4),
+  const head = ['backend', 'build ms', 'median µs', 'p99 µs', 'p99 best-of µs', 'recall', 'speed-up', 'exact', 'alloc B/q', 'queries'];
+  const body = rows.map((r) => [r.label, r.buildMs.toFixed(1), r.medianUs.toFixed(1), r.p99Us.toFixed(1), r.p99BestUs.toFixed(1), r.recall.toFixed(4),
     r.speedupVsBrute.toFixed(2) + '×', r.exact ? 'yes' : 'no', r.heapBytesPerQuery === null ? '–' : r.heapBytesPerQuery.toFixed(0), String(r.queries)]);
   const widths = head.map((h, i) => Math.max(h.length, ...body.map((b) => b[i].length)));
   const line = (cells: string[]) => '| ' + cells.map((c, i) => (i === 0 ? c.padEnd(widths[i]) : c.padStart(widths[i]))).join(' | ') + ' |';
