@@ -16,11 +16,11 @@ export const MIRROR_RECT = { x0: -1.25, x1: 1.25, y0: 0.12, y1: 2.2 } as const;
 export const ROOM = { x0: -3, x1: 3, z1: 3, height: 2.8 } as const;
 export const BAG = { x: 0.6, z: -1.25, radius: 0.16, y0: 1.0, y1: 1.75, top: ROOM.height } as const;
 
-const COLORS = { ceiling: 0x6a6e76, floor: 0x7a5f44, wall: 0xcdbfa6, wallDark: 0xa89a82, frame: 0x2b2b2b, bag: 0xa8322c, blank: 0xb9ab92, line: 0x9a8c74 };
+const COLORS = { ceiling: 0x55585e, floor: 0x7a5f44, wall: 0xcdbfa6, wallDark: 0xa89a82, frame: 0x2b2b2b, bag: 0xa8322c, blank: 0xb9ab92, line: 0x9a8c74 };
 
 const sharedMaterials = {
   floor: new THREE.MeshLambertMaterial({ color: COLORS.floor }),
-  ceiling: new THREE.MeshLambertMaterial({ color: COLORS.ceiling }),
+  ceiling: new THREE.MeshBasicMaterial({ color: COLORS.ceiling }),
   wall: new THREE.MeshLambertMaterial({ color: COLORS.wall }),
   wallDark: new THREE.MeshLambertMaterial({ color: COLORS.wallDark }),
   frame: new THREE.MeshLambertMaterial({ color: COLORS.frame }),
