@@ -138,6 +138,7 @@ export class App {
   private prevHands = new Float64Array(6);
   private mouseDown: { x: number; y: number } | null = null;
   private labelFollowing = true;
+  private readonly buildRelayFrame = (): RelayFrame => this.relayFrame();
   private readonly handSource: Record<Side, XRInputSource | null> = { left: null, right: null };
   private readonly realPoseSeen: Record<Side, boolean> = { left: false, right: false };
 
@@ -277,6 +278,9 @@ export class App {
     this.arms.reset();
     this.ik?.reset();
     this.engine?.reset();
+    // In the headset the user is the input: no replay, and the engine searches the whole database.
+    if (this.replay) { this.replay = null; this.engine?.exclude(null); }
+    this.state.replayClip = null; this.state.replayHeldOut = false; this.replayHeldOut = false;
     session.addEventListener('select', (e) => this.onSelect(e as XRInputSourceEvent));
     session.addEventListener('end', () => this.onSessionEnd());
     session.addEventListener('frameratechange', () => { this.state.sessionFps = session.frameRate ?? null; this.panelDirty(); });
@@ -307,6 +311,8 @@ export class App {
     this.demoStart = performance.now();
     this.ik?.reset(); this.engine?.reset(); this.arms.reset();
     this.applySettings();
+    // Back on the desktop: replay a clip of the current database again.
+    if (this.settings.database) this.selectDatabase(this.settings.database);
   }
 
   // ---- databases and the engine ----
@@ -344,6 +350,7 @@ export class App {
     if (this.session) {
       // In the headset the user is the input: search the whole database.
       this.replay = null;
+      this.state.replayClip = null; this.state.replayHeldOut = false; this.replayHeldOut = false;
       engine.exclude(null);
       loadEngine();
       return;
@@ -547,7 +554,7 @@ export class App {
       if (frame && this.session) haveInput = this.xrFrame(frame, timeMs);
       else haveInput = this.desktopFrame(timeMs, now);
       if (haveInput) this.solveAndShow(now, dt);
-      this.relaySender?.maybeSend(now, () => this.relayFrame());
+      this.relaySender?.maybeSend(now, this.buildRelayFrame);
     }
 
     if (!frame) this.orbit.update();

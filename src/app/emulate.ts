@@ -9,6 +9,7 @@
 //   left click   right trigger (select)                 Q / E   left / right trigger
 //   Shift+mouse  move the right controller in the view plane; Alt+mouse the left one; wheel: depth
 //   J / K        left / right jab                       T / Y   toggle left / right tracking
+//   Esc          leave VR
 import { XRDevice, metaQuest3 } from 'iwer';
 
 export function installEmulator(): XRDevice {
@@ -107,6 +108,7 @@ export class EmulatorDriver {
       if (k === 'KeyK') this.startJab('right');
       if (k === 'KeyT') this.toggleTracking('left');
       if (k === 'KeyY') this.toggleTracking('right');
+      if (k === 'Escape') void this.device.activeSession?.end();
     }
     if (!down) {
       if (k === 'KeyQ') this.trigger('left', 0);
@@ -219,5 +221,5 @@ export const EMULATOR_HELP = [
   'WASD walk · R/F up/down · arrows turn · right-drag look',
   'mouse aims the right ray · click = trigger · Q/E triggers',
   'Shift/Alt+mouse move right/left controller · wheel depth',
-  'J/K jab · T/Y toggle left/right tracking',
+  'J/K jab · T/Y toggle left/right tracking · Esc leave VR',
 ].join('\n');

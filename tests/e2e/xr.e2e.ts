@@ -321,6 +321,18 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.18, 1.36, -0.3], right: [0.18, 1.36, -0.3], leftQ: ID, rightQ: ID });
   });
 
+  it('Esc leaves VR: back to the desktop page, the demo runs again', async () => {
+    await page.keyboard.press('Escape');
+    await waitFor(page, (s) => s.state.mode === 'desktop');
+    const f = (await snapshot(page)).state.xrFrames;
+    await frames(page, 10, false);
+    const s = await snapshot(page);
+    expect(s.state.xrFrames).toBe(f);
+    expect(s.state.replayClip).not.toBeNull();
+    await waitFor(page, (s) => s.visible.coolmoves);
+    expect(await page.textContent('#enter-vr')).toBe('Enter VR');
+  });
+
   it('had no console errors', () => {
     expect(log.errors).toEqual([]);
   });
