@@ -8,7 +8,8 @@
 //   2. body yaw: the head's heading, pulled by the hands, followed with stiffness (body-yaw.ts);
 //   3. feet: procedural stepping under the head's floor projection (locomotion.ts);
 //   4. spine: hung from the head with exact lengths, leaning over the feet, pelvis following (torso.ts);
-//   5. legs: two-bone hip → ankle onto the (possibly stepping) feet, knees towards the feet's toes;
+//   5. legs: two-bone hip → ankle onto the (possibly stepping) feet, knees towards the feet's toes; a leg
+//      too short for its planted ankle lifts the heel about the toes (the toes stay on the floor);
 //   6. arms: clavicle lift, two-bone shoulder → wrist onto the controller, elbow hints (arms.ts); an
 //      untracked controller blends (relaxBlendTime) to a relaxed pose relative to the chest, and back onto
 //      the controller (trackBlendTime) when tracking returns;
