@@ -43,8 +43,8 @@ export interface AccentParams {
 }
 
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
-  kLeft: 8, kRight: 8, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false,
-  smoothScale: 2, smoothMin: 0.15, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15,
+  kLeft: 24, kRight: 24, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false,
+  smoothScale: 5, smoothMin: 0.15, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15,
 };
 
 /** A frame's profile, in ms, when `profile` is on: featurise, search, align + blend, the rest. */
