@@ -1,10 +1,21 @@
 // The accentuation pipeline's stages, each against a case with a known answer.
 import { describe, expect, it } from 'vitest';
-import { alignmentWeights, kovarYaw, rotateYaw } from '../src/engine/align.ts';
+import { alignmentWeights, kovarYaw as kovarYawInto, rotateYaw as rotateYawBy } from '../src/engine/align.ts';
 import { blendPoses, inverseDistanceWeights, JOINT_DRIVER, DISTANCE_EPSILON } from '../src/engine/blend.ts';
-import { ewmaStep, matchWeight } from '../src/engine/smooth.ts';
-import { enforceBoneLengths, limitHingeAngle, translateJointTo } from '../src/engine/retarget.ts';
+import { ewmaStep as ewmaStepInto, matchWeight as matchWeightInto, MW_STEP_WEIGHT } from '../src/engine/smooth.ts';
+import { enforceBoneLengths, limitHingeAngle, setHingeLimit, translateJointTo } from '../src/engine/retarget.ts';
 import { J, JOINT_COUNT, LEFT_ARM, PARENTS, POSE_FLOATS, RIGHT_ARM } from '../src/engine/skeleton.ts';
+
+// Number-in, number-out views of the hot-path helpers, which pass reals through arrays.
+const kovarYaw = (q: ArrayLike<number>, qo: number, s: ArrayLike<number>, so: number, n: number, c: ArrayLike<number>, centred: boolean) => {
+  const out = new Float64Array(1); kovarYawInto(q, qo, s, so, n, c, centred, out, 0); return out[0];
+};
+const rotateYaw = (src: ArrayLike<number>, so: number, dst: Float64Array, d: number, n: number, theta: number) =>
+  rotateYawBy(src, so, dst, d, n, Float64Array.of(theta, 1), 0);
+const ewmaStep = (state: Float32Array, cur: ArrayLike<number>, w: number) => ewmaStepInto(state, cur, Float64Array.of(w), 0);
+const matchWeight = (dist: number, scale: number, min: number, steps: number) => {
+  const a = Float64Array.of(dist, scale, min, steps, 0, 0); matchWeightInto(a); return a[MW_STEP_WEIGHT];
+};
 
 function rng(seed: number) {
   let s = seed >>> 0;
@@ -141,7 +152,7 @@ describe('retargeting', () => {
       expect(len).toBeCloseTo(lengths[j], 5);
       for (let a = 0; a < 3; a++) expect(d[a] / len).toBeCloseTo(d0[a] / len0, 5);
     }
-    translateJointTo(pose, J.head, 1, 2, 3);
+    translateJointTo(pose, J.head, Float32Array.from({ length: POSE_FLOATS }, (_, i) => (i === 0 ? 1 : i === 1 ? 2 : i === 2 ? 3 : 0)), 0);
     expect([pose[3 * J.head], pose[3 * J.head + 1], pose[3 * J.head + 2]].map((v) => +v.toFixed(5))).toEqual([1, 2, 3]);
   });
 
@@ -149,7 +160,7 @@ describe('retargeting', () => {
     const pose = new Float32Array(POSE_FLOATS);
     const a = J.leftUpperArm, b = J.leftLowerArm, c = J.leftHand;
     pose.set([0, 0, 0], 3 * a); pose.set([0.3, 0, 0], 3 * b); pose.set([0.05, 0.01, 0], 3 * c); // ~2° fold
-    limitHingeAngle(pose, a, b, c, (20 * Math.PI) / 180);
+    limitHingeAngle(pose, a, b, c, setHingeLimit(new Float64Array(2), (20 * Math.PI) / 180));
     const u = [0, 1, 2].map((i) => pose[3 * a + i] - pose[3 * b + i]);
     const v = [0, 1, 2].map((i) => pose[3 * c + i] - pose[3 * b + i]);
     const ang = Math.acos((u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) / (Math.hypot(...u) * Math.hypot(...v)));
@@ -157,7 +168,7 @@ describe('retargeting', () => {
     expect(Math.hypot(...v)).toBeCloseTo(Math.hypot(0.25, 0.01), 5);
     // An open elbow is left alone.
     pose.set([0.6, 0, 0], 3 * c);
-    limitHingeAngle(pose, a, b, c, (20 * Math.PI) / 180);
+    limitHingeAngle(pose, a, b, c, setHingeLimit(new Float64Array(2), (20 * Math.PI) / 180));
     expect(pose[3 * c]).toBeCloseTo(0.6, 6);
   });
 });

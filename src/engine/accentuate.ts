@@ -12,9 +12,9 @@ import { J, JOINT_COUNT, LEFT_ARM, PARENTS, RIGHT_ARM, POSE_FLOATS } from './ske
 import type { KnnIndex, SearchBackend } from './search/index-types.ts';
 import { alignmentWeights, kovarYaw, rotateYaw } from './align.ts';
 import { blendPoses, inverseDistanceWeights } from './blend.ts';
-import { ewmaStep, matchWeight } from './smooth.ts';
+import { ewmaStep, matchWeight, MW_DIST, MW_MIN, MW_SCALE, MW_STEPS, MW_STEP_WEIGHT, MW_WEIGHT } from './smooth.ts';
 import {
-  enforceBoneLengths, HINGES, limitHingeAngle, referenceHeight, relativeBoneLengths, translateJointTo,
+  enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo,
 } from './retarget.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
 import { solveTwoBone } from './ik/two-bone.ts';
@@ -60,6 +60,8 @@ export interface AccentuatorOptions {
 }
 
 const MAX_K = 64;
+// Slots of Accentuator.f.
+const F_DT = 0, F_LAST_TIME = 1, F_FALLBACK = 2, F_MIX = 3, F_T0 = 4, F_SLOTS = 5;
 const HAND_POS = 27; // 9 samples × xyz
 /** A head that moves further than this between two frames has teleported: the history is meaningless. */
 const TELEPORT_METRES = 1;
@@ -68,9 +70,9 @@ export class Accentuator implements PoseSolver {
   readonly db: MotionDatabase;
   params: AccentParams;
   /** The frame's global match weight (the smoothing weight before frame-rate conversion), 0 when none. */
-  matchWeight = 0;
+  get matchWeight(): number { return this.mw[MW_WEIGHT]; }
   /** How far the output has gone over to the IK pose because nothing matched (0…1). */
-  fallback = 0;
+  get fallback(): number { return this.f[F_FALLBACK]; }
   /** Matches used by the last frame, per hand. */
   readonly matches = new Int32Array(2);
   profile = false;
@@ -107,19 +109,28 @@ export class Accentuator implements PoseSolver {
   private readonly lastGood = new Float32Array(POSE_FLOATS);
   private hasSmoothed = false;
   private hasLastGood = false;
-  private lastTime = NaN;
+  /** Per-frame real values (slots F_*), in an array so no stage passes a double across a call. */
+  private readonly f = new Float64Array(F_SLOTS);
+  /** matchWeight's inputs and outputs (smooth.ts MW_*). */
+  private readonly mw = new Float64Array(6);
+  /** The current match's yaw and scale, for rotateYaw. */
+  private readonly rot = new Float64Array(2);
+  /** cos and sin of the smallest hinge angle allowed. */
+  private readonly hingeLimit = new Float64Array(2);
   private readonly lastHead = new Float64Array(3);
 
   constructor(db: MotionDatabase, opts: AccentuatorOptions) {
     this.db = db;
     this.opts = opts;
     this.params = { ...DEFAULT_ACCENT_PARAMS, ...opts.params };
+    setHingeLimit(this.hingeLimit, (this.params.minHingeDegrees * Math.PI) / 180);
     this.featuriser = new LiveFeaturiser({ sampleRate: db.meta.sampleRate, windowSize: db.meta.windowSize, featureFrame: db.meta.featureFrame });
     this.refHeight = referenceHeight(db);
     this.relLengths = relativeBoneLengths(db);
     this.subjectHeight = Float64Array.from(db.meta.subjects, (s) => (s.height > 0 ? s.height : this.refHeight));
     this.windowHands = denormalisedHandPositions(db);
     this.backendName = opts.backend;
+    this.f[F_LAST_TIME] = NaN;
     this.rebuild(null);
     this.setBody(DEFAULT_BODY);
   }
@@ -139,6 +150,7 @@ export class Accentuator implements PoseSolver {
     this.params.kRight = clampInt(this.params.kRight, 1, MAX_K);
     this.params.strength = clamp01(this.params.strength);
     this.params.handPull = clamp01(this.params.handPull);
+    setHingeLimit(this.hingeLimit, (this.params.minHingeDegrees * Math.PI) / 180);
   }
 
   setBody(body: BodyCalibration): void {
@@ -153,16 +165,37 @@ export class Accentuator implements PoseSolver {
     this.opts.ik.reset();
     this.hasSmoothed = false;
     this.hasLastGood = false;
-    this.fallback = 0;
-    this.lastTime = NaN;
+    this.f[F_FALLBACK] = 0;
+    this.f[F_LAST_TIME] = NaN;
   }
 
+  // solve() is split into stage methods that pass no floating-point values as arguments or results:
+  // V8 boxes a double (a heap allocation) whenever it crosses a call it did not inline, and a frame must
+  // allocate nothing. Doubles travel between stages in fields and typed arrays instead.
   solve(input: Float64Array, out: Float32Array): void {
-    const P = this.params;
     const prof = this.profile;
-    let t0 = prof ? performance.now() : 0;
+    if (prof) this.stamp(-1);
+    this.beginFrame(input);
+    this.featurise(input);
+    if (prof) this.stamp(0);
+    this.search();
+    if (prof) this.stamp(1);
+    this.alignAndBlend();
+    if (prof) this.stamp(2);
+    this.updateFallback();
+    this.compose(input, out);
+    this.guard(out);
+    if (prof) this.stamp(3);
+  }
 
-    // A teleported head (or the first frame) starts the history afresh.
+  private stamp(stage: number): void {
+    const t = performance.now();
+    if (stage >= 0) this.timings[stage] = t - this.f[F_T0];
+    this.f[F_T0] = t;
+  }
+
+  /** Frame time step; a teleported head (or the first frame) starts the history afresh. */
+  private beginFrame(input: Float64Array): void {
     const hx = input[IN_HEAD_POS], hy = input[IN_HEAD_POS + 1], hz = input[IN_HEAD_POS + 2];
     const headOk = Number.isFinite(hx) && Number.isFinite(hy) && Number.isFinite(hz) && Math.abs(hx) + Math.abs(hy) + Math.abs(hz) < 1e4;
     if (headOk) {
@@ -173,118 +206,128 @@ export class Accentuator implements PoseSolver {
       }
       this.lastHead[0] = hx; this.lastHead[1] = hy; this.lastHead[2] = hz;
     }
+    const f = this.f;
     const time = input[IN_TIME];
-    let dt = Number.isFinite(time) && Number.isFinite(this.lastTime) ? time - this.lastTime : 1 / 90;
+    let dt = Number.isFinite(time) && Number.isFinite(f[F_LAST_TIME]) ? time - f[F_LAST_TIME] : 1 / 90;
     if (!(dt > 0)) dt = 1 / 90;
     if (dt > 1) dt = 1;
-    if (Number.isFinite(time)) this.lastTime = time;
+    if (Number.isFinite(time)) f[F_LAST_TIME] = time;
+    f[F_DT] = dt;
+  }
 
+  /** The live window of both hands, at the database's scale: a taller user's hands sweep further. */
+  private featurise(input: Float64Array): void {
     const live = this.featuriser.update(input);
     this.opts.ik.solve(input, this.ikPose);
-    // The query is expressed at the database's scale: a taller user's hands sweep further.
     const toDb = this.refHeight / this.body.height;
-    for (let h = 0; h < 2; h++) {
-      const src = (h === 0 ? live.left : live.right).positions;
-      for (let i = 0; i < HAND_POS; i++) this.query[h * HAND_POS + i] = src[i] * toDb;
-    }
-    if (prof) { const t = performance.now(); this.timings[0] = t - t0; t0 = t; }
+    const l = live.left.positions, r = live.right.positions;
+    for (let i = 0; i < HAND_POS; i++) { this.query[i] = l[i] * toDb; this.query[HAND_POS + i] = r[i] * toDb; }
+  }
 
-    // Per-hand k-NN on the full normalised feature, each hand independently (paper 3.1.3).
+  /** Per-hand k-NN on the full normalised feature, each hand independently (paper 3.1.3). */
+  private search(): void {
+    const P = this.params, live = this.featuriser.output;
+    const toDb = this.refHeight / this.body.height;
     let distSum = 0, distCount = 0;
     for (let h = 0; h < 2; h++) {
       this.matches[h] = 0;
       const win: HandWindow = h === 0 ? live.left : live.right;
       if (!live.ready || !win.tracked) continue;
-      const k = h === 0 ? P.kLeft : P.kRight;
       const hand = h === 0 ? this.db.left : this.db.right;
       const raw = this.raw;
       for (let i = 0; i < 81; i++) raw[i] = win.raw[i] * toDb;
       normaliseFeature(raw, hand.offset, hand.scale, this.norm);
       const index = h === 0 ? this.indexL : this.indexR;
-      const n = index.query(this.norm, k, P.threshold, this.rows[h], this.dist[h]);
+      const n = index.query(this.norm, h === 0 ? P.kLeft : P.kRight, P.threshold, this.rows[h], this.dist[h]);
       this.matches[h] = n;
       for (let m = 0; m < n; m++) distSum += this.dist[h][m];
       distCount += n;
     }
-    if (prof) { const t = performance.now(); this.timings[1] = t - t0; t0 = t; }
+    this.mw[MW_DIST] = distCount > 0 ? distSum / distCount : 0;
+  }
 
-    // Align every matched pose about the head's vertical axis and blend.
+  /** Turns every matched pose about the head's vertical axis to fit the input, blends and smooths. */
+  private alignAndBlend(): void {
+    const P = this.params;
     const nl = this.matches[0], nr = this.matches[1];
+    const live = this.featuriser.output;
     const userYaw = Number.isFinite(live.yaw) ? live.yaw : 0;
     const yawFrame = this.db.meta.featureFrame === 'headYaw';
+    const rot = this.rot;
     for (let h = 0; h < 2; h++) {
       const n = this.matches[h];
       inverseDistanceWeights(this.dist[h], n, this.weights[h]);
       for (let m = 0; m < n; m++) {
         const w = this.rows[h][m];
-        let theta = P.align ? kovarYaw(this.query, 0, this.windowHands, w * 54, 18, this.c, P.alignCentred) : 0;
+        rot[0] = 0;
+        if (P.align) kovarYaw(this.query, 0, this.windowHands, w * 54, 18, this.c, P.alignCentred, rot, 0);
         if (yawFrame) {
           // Features live in each head's yaw frame: undo the database head's yaw, apply the user's.
           const row = windowPoseRow(this.db, w) * 7 + 3;
           const hd = this.db.head;
           const dbYaw = yawOfQuat(hd[row], hd[row + 1], hd[row + 2], hd[row + 3]);
-          theta += userYaw - (Number.isFinite(dbYaw) ? dbYaw : 0);
+          rot[0] += userYaw - (Number.isFinite(dbYaw) ? dbYaw : 0);
         }
         // Each subject's pose is scaled to the user's height by that subject's own height.
-        const toUser = this.body.height / this.subjectHeight[this.db.windowSubject[w]];
-        rotateYaw(this.db.poses, windowPoseRow(this.db, w) * POSE_FLOATS, this.candidates[h], m * POSE_FLOATS, JOINT_COUNT, theta, toUser);
+        rot[1] = this.body.height / this.subjectHeight[this.db.windowSubject[w]];
+        rotateYaw(this.db.poses, windowPoseRow(this.db, w) * POSE_FLOATS, this.candidates[h], m * POSE_FLOATS, JOINT_COUNT, rot, 0);
       }
     }
-    const have = nl + nr > 0;
-    if (have) {
-      blendPoses(this.candidates[0], this.weights[0], nl, this.candidates[1], this.weights[1], nr, this.blended);
-      const meanDist = distSum / distCount;
-      const w = matchWeight(meanDist, P.smoothScale, P.smoothMin, 1);
-      this.matchWeight = w;
-      if (!this.hasSmoothed || !P.smooth) { this.smoothed.set(this.blended); this.hasSmoothed = true; }
-      else ewmaStep(this.smoothed, this.blended, matchWeight(meanDist, P.smoothScale, P.smoothMin, dt * 90));
-    } else {
-      this.matchWeight = 0;
-    }
-    if (prof) { const t = performance.now(); this.timings[2] = t - t0; t0 = t; }
+    const mw = this.mw;
+    if (nl + nr === 0) { mw[MW_WEIGHT] = 0; return; }
+    blendPoses(this.candidates[0], this.weights[0], nl, this.candidates[1], this.weights[1], nr, this.blended);
+    mw[MW_SCALE] = P.smoothScale; mw[MW_MIN] = P.smoothMin; mw[MW_STEPS] = this.f[F_DT] * 90;
+    matchWeight(mw);
+    if (!this.hasSmoothed || !P.smooth) { this.smoothed.set(this.blended); this.hasSmoothed = true; }
+    else ewmaStep(this.smoothed, this.blended, mw, MW_STEP_WEIGHT);
+  }
 
-    // Nothing close in the database: glide over to the IK pose, and back when matches return.
-    const target = have ? 0 : 1;
-    this.fallback += (target - this.fallback) * (1 - Math.exp(-dt / Math.max(P.fallbackSeconds, 1e-3)));
-    if (!this.hasSmoothed) this.fallback = 1;
-    const s = P.strength * (1 - this.fallback);
+  /** Nothing close in the database: glide over to the IK pose, and back when matches return. */
+  private updateFallback(): void {
+    const f = this.f;
+    const target = this.matches[0] + this.matches[1] > 0 ? 0 : 1;
+    f[F_FALLBACK] += (target - f[F_FALLBACK]) * (1 - Math.exp(-f[F_DT] / Math.max(this.params.fallbackSeconds, 1e-3)));
+    if (!this.hasSmoothed) f[F_FALLBACK] = 1;
+    f[F_MIX] = this.params.strength * (1 - f[F_FALLBACK]);
+  }
 
-    // The user's body: database pose scaled to the user's height, bones exact, hung under the head.
-    if (this.hasSmoothed && s > 0) {
-      out.set(this.smoothed);
-      enforceBoneLengths(out, this.lengths, this.scratch);
-      translateJointTo(out, J.head, this.ikPose[3 * J.head], this.ikPose[3 * J.head + 1], this.ikPose[3 * J.head + 2]);
-      // An arm whose hand has no window of its own (untracked) comes from the IK solver, hung on our chest.
-      if (nl === 0 && nr > 0) this.graftArm(out, LEFT_ARM);
-      if (nr === 0 && nl > 0) this.graftArm(out, RIGHT_ARM);
-      if (s < 1) {
-        // Between the two avatars both the joints and the skeletons are interpolated, so s → 0 is the IK
-        // avatar exactly (its own proportions), not the IK pose forced onto the database's bone lengths.
-        for (let i = 0; i < POSE_FLOATS; i++) out[i] = this.ikPose[i] + s * (out[i] - this.ikPose[i]);
-        for (let j = 1; j < JOINT_COUNT; j++) {
-          const p = 3 * PARENTS[j];
-          // (Math.hypot would allocate its arguments on every call.)
-          const dx = this.ikPose[3 * j] - this.ikPose[p], dy = this.ikPose[3 * j + 1] - this.ikPose[p + 1], dz = this.ikPose[3 * j + 2] - this.ikPose[p + 2];
-          const ik = Math.sqrt(dx * dx + dy * dy + dz * dz);
-          this.mixedLengths[j] = ik + s * (this.lengths[j] - ik);
-        }
-        enforceBoneLengths(out, this.mixedLengths, this.scratch);
-        translateJointTo(out, J.head, this.ikPose[3 * J.head], this.ikPose[3 * J.head + 1], this.ikPose[3 * J.head + 2]);
+  /** The user's body: the smoothed pose with exact bones, hung under the head, mixed with IK, hands pulled. */
+  private compose(input: Float64Array, out: Float32Array): void {
+    const s = this.f[F_MIX];
+    if (!this.hasSmoothed || !(s > 0)) { out.set(this.ikPose); return; }
+    const nl = this.matches[0], nr = this.matches[1];
+    out.set(this.smoothed);
+    enforceBoneLengths(out, this.lengths, this.scratch);
+    translateJointTo(out, J.head, this.ikPose, J.head);
+    // An arm whose hand has no window of its own (untracked) comes from the IK solver, hung on our chest.
+    if (nl === 0 && nr > 0) this.graftArm(out, LEFT_ARM);
+    if (nr === 0 && nl > 0) this.graftArm(out, RIGHT_ARM);
+    let lengths = this.lengths;
+    if (s < 1) {
+      // Between the two avatars both the joints and the skeletons are interpolated, so s → 0 is the IK
+      // avatar exactly (its own proportions), not the IK pose forced onto the database's bone lengths.
+      for (let i = 0; i < POSE_FLOATS; i++) out[i] = this.ikPose[i] + s * (out[i] - this.ikPose[i]);
+      for (let j = 1; j < JOINT_COUNT; j++) {
+        const p = 3 * PARENTS[j];
+        // (Math.hypot would allocate its arguments on every call.)
+        const dx = this.ikPose[3 * j] - this.ikPose[p], dy = this.ikPose[3 * j + 1] - this.ikPose[p + 1], dz = this.ikPose[3 * j + 2] - this.ikPose[p + 2];
+        const ik = Math.sqrt(dx * dx + dy * dy + dz * dz);
+        this.mixedLengths[j] = ik + s * (this.lengths[j] - ik);
       }
-      this.pullHands(out, input, s < 1 ? this.mixedLengths : this.lengths);
-      const minHinge = P.minHingeDegrees * Math.PI / 180;
-      for (let i = 0; i < HINGES.length; i++) limitHingeAngle(out, HINGES[i][0], HINGES[i][1], HINGES[i][2], minHinge);
-    } else {
-      out.set(this.ikPose);
+      enforceBoneLengths(out, this.mixedLengths, this.scratch);
+      translateJointTo(out, J.head, this.ikPose, J.head);
+      lengths = this.mixedLengths;
     }
+    this.pullHands(out, input, lengths);
+    for (let i = 0; i < HINGES.length; i++) limitHingeAngle(out, HINGES[i][0], HINGES[i][1], HINGES[i][2], this.hingeLimit);
+  }
 
-    // Whatever went wrong upstream, never hand a NaN to the renderer.
-    if (!allFinite(out)) {
-      if (allFinite(this.ikPose)) out.set(this.ikPose);
-      else if (this.hasLastGood) out.set(this.lastGood);
-      else out.fill(0);
-    } else { this.lastGood.set(out); this.hasLastGood = true; }
-    if (prof) this.timings[3] = performance.now() - t0;
+  /** Whatever went wrong upstream, never hand a NaN to the renderer. */
+  private guard(out: Float32Array): void {
+    if (allFinite(out)) { this.lastGood.set(out); this.hasLastGood = true; return; }
+    if (allFinite(this.ikPose)) out.set(this.ikPose);
+    else if (this.hasLastGood) out.set(this.lastGood);
+    else out.fill(0);
   }
 
   /** Moves the wrists (part of the way, handPull) onto the tracked hands and re-solves each arm. */

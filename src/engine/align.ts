@@ -9,6 +9,9 @@ export function alignmentWeights(n: number, out = new Float64Array(n)): Float64A
   return out;
 }
 
+// Results and real-valued parameters pass through Float64Arrays rather than as numbers: V8 boxes a double
+// that crosses a call it did not inline, and these run for every match of every frame.
+
 /**
  * The yaw θ (radians, right-handed about +Y) that rotates the source points s onto the query points q
  * in the least-squares sense, weighted by c. Points are xyz triples; only x and z enter.
@@ -16,11 +19,12 @@ export function alignmentWeights(n: number, out = new Float64Array(n)): Float64A
  * equation); without it the rotation is about the head itself, which is where the poses turn.
  * q and s hold `count` points each, at float offsets qOff / sOff with stride 3; c has `count` weights
  * (it may be shorter and is then repeated: two hands of n samples share one weight ramp).
+ * θ is written to out[at].
  */
 export function kovarYaw(
   q: ArrayLike<number>, qOff: number, s: ArrayLike<number>, sOff: number,
-  count: number, c: ArrayLike<number>, centred: boolean,
-): number {
+  count: number, c: ArrayLike<number>, centred: boolean, out: Float64Array, at: number,
+): void {
   let sw = 0, sxq = 0, szq = 0, sxs = 0, szs = 0, cross = 0, dot = 0;
   const cn = c.length;
   for (let i = 0; i < count; i++) {
@@ -37,16 +41,19 @@ export function kovarYaw(
     cross -= (sxq * szs - szq * sxs) / sw;
     dot -= (sxq * sxs + szq * szs) / sw;
   }
-  if (cross === 0 && dot === 0) return 0;
-  return Math.atan2(cross, dot);
+  out[at] = cross === 0 && dot === 0 ? 0 : Math.atan2(cross, dot);
 }
 
-/** Rotates `count` xyz points about +Y by θ and scales them, from src at srcOff into dst at dstOff (may alias). */
+/**
+ * Rotates `count` xyz points about +Y by θ = rot[at] and scales them by rot[at + 1], from src at srcOff
+ * into dst at dstOff (may alias).
+ */
 export function rotateYaw(
   src: ArrayLike<number>, srcOff: number, dst: Float32Array | Float64Array, dstOff: number,
-  count: number, theta: number, scale = 1,
+  count: number, rot: Float64Array, at: number,
 ): void {
-  const c = Math.cos(theta) * scale, s = Math.sin(theta) * scale;
+  const scale = rot[at + 1];
+  const c = Math.cos(rot[at]) * scale, s = Math.sin(rot[at]) * scale;
   for (let i = 0; i < count; i++) {
     const x = src[srcOff + 3 * i], y = src[srcOff + 3 * i + 1], z = src[srcOff + 3 * i + 2];
     dst[dstOff + 3 * i] = x * c + z * s;

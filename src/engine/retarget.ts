@@ -62,24 +62,32 @@ export function enforceBoneLengths(pose: Float32Array, lengths: ArrayLike<number
   }
 }
 
-/** Translates the whole pose so that joint `j` lands on (x, y, z). */
-export function translateJointTo(pose: Float32Array, j: number, x: number, y: number, z: number): void {
-  const dx = x - pose[3 * j], dy = y - pose[3 * j + 1], dz = z - pose[3 * j + 2];
+/** Translates the whole pose so that its joint `j` lands on joint `targetJ` of `target`. */
+export function translateJointTo(pose: Float32Array, j: number, target: ArrayLike<number>, targetJ: number): void {
+  const dx = target[3 * targetJ] - pose[3 * j], dy = target[3 * targetJ + 1] - pose[3 * j + 1], dz = target[3 * targetJ + 2] - pose[3 * j + 2];
   for (let i = 0; i < JOINT_COUNT; i++) { pose[3 * i] += dx; pose[3 * i + 1] += dy; pose[3 * i + 2] += dz; }
 }
 
+/** Writes the cos and sin of a hinge limit angle (radians) for limitHingeAngle. */
+export function setHingeLimit(out: Float64Array, minAngle: number): Float64Array {
+  out[0] = Math.cos(minAngle); out[1] = Math.sin(minAngle);
+  return out;
+}
+
 /**
- * Keeps the hinge at joint b (between bones a→b and b→c) from folding tighter than minAngle (radians):
- * c is turned about b, in the plane of the three joints, until the interior angle is minAngle.
+ * Keeps the hinge at joint b (between bones a→b and b→c) from folding tighter than a minimum angle, given
+ * as [cos, sin] (setHingeLimit): c is turned about b, in the plane of the three joints, until the interior
+ * angle is that minimum.
  * Elbows and knees folded flat are the main self-intersection a blend of distant poses can produce.
  */
-export function limitHingeAngle(pose: Float32Array, a: number, b: number, c: number, minAngle: number): void {
+export function limitHingeAngle(pose: Float32Array, a: number, b: number, c: number, limit: Float64Array): void {
   const ux = pose[3 * a] - pose[3 * b], uy = pose[3 * a + 1] - pose[3 * b + 1], uz = pose[3 * a + 2] - pose[3 * b + 2];
   const vx = pose[3 * c] - pose[3 * b], vy = pose[3 * c + 1] - pose[3 * b + 1], vz = pose[3 * c + 2] - pose[3 * b + 2];
   const lu = Math.sqrt(ux * ux + uy * uy + uz * uz), lv = Math.sqrt(vx * vx + vy * vy + vz * vz);
   if (lu < 1e-9 || lv < 1e-9) return;
   const cos = (ux * vx + uy * vy + uz * vz) / (lu * lv);
-  if (cos <= Math.cos(minAngle)) return; // already open enough
+  const cm = limit[0], sm = limit[1];
+  if (cos <= cm) return; // already open enough
   // Orthonormal basis in the joint plane: e1 along u, e2 the part of v perpendicular to u.
   const e1x = ux / lu, e1y = uy / lu, e1z = uz / lu;
   let px = vx / lv - cos * e1x, py = vy / lv - cos * e1y, pz = vz / lv - cos * e1z;
@@ -90,7 +98,6 @@ export function limitHingeAngle(pose: Float32Array, a: number, b: number, c: num
     if (pl < 1e-6) { px = 0; py = -e1z; pz = e1y; pl = Math.sqrt(py * py + pz * pz); }
   }
   px /= pl; py /= pl; pz /= pl;
-  const cm = Math.cos(minAngle), sm = Math.sin(minAngle);
   pose[3 * c] = pose[3 * b] + lv * (cm * e1x + sm * px);
   pose[3 * c + 1] = pose[3 * b + 1] + lv * (cm * e1y + sm * py);
   pose[3 * c + 2] = pose[3 * b + 2] + lv * (cm * e1z + sm * pz);
