@@ -26,6 +26,7 @@ export const CONDITION_COLOURS: Record<string, string> = {
   ik: '#999999',
   noAlignNoSmooth: '#E69F00',
   alignOnly: '#009E73',
+  oracle: '#CC79A7',
 };
 
 export const CONDITION_LABELS: Record<string, string> = {
@@ -33,6 +34,7 @@ export const CONDITION_LABELS: Record<string, string> = {
   ik: 'IK baseline',
   noAlignNoSmooth: 'no alignment, no smoothing',
   alignOnly: 'alignment only',
+  oracle: 'oracle: closest single DB pose (knows the truth)',
 };
 
 export function escapeXml(s: string): string {

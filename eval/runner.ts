@@ -9,19 +9,24 @@ import { createEngine, type EngineSession, type SessionParams } from '../src/eng
 import { DEFAULT_ACCENT_PARAMS, type AccentParams } from '../src/engine/accentuate.ts';
 import { IkSolver } from '../src/engine/ik/index.ts';
 import { POSE_FLOATS } from '../src/engine/skeleton.ts';
-import { emptySums, finalise, mergeSums, standardDeviation, type MetricSums, type Metrics } from './metrics.ts';
+import { clipSums, emptySums, finalise, mergeSums, standardDeviation, type MetricSums, type Metrics } from './metrics.ts';
+import { candidateRows, oraclePoses } from './oracle.ts';
 import { crossSubjectFolds, crossTrialFolds, type Fold, type Segment, type Split } from './folds.ts';
 import { recordSegment, scoreRecording } from './replay.ts';
 
-export const CONDITIONS = ['coolmoves', 'ik', 'noAlignNoSmooth', 'alignOnly'] as const;
+export const CONDITIONS = ['coolmoves', 'ik', 'noAlignNoSmooth', 'alignOnly', 'oracle'] as const;
 export type Condition = (typeof CONDITIONS)[number];
 
-/** What each condition changes on top of the run's parameters; null = the IK solver alone. */
-export const CONDITION_PARAMS: Record<Condition, Partial<AccentParams> | null> = {
+/**
+ * What each condition changes on top of the run's parameters; 'ik' = the IK solver alone; 'oracle' = the
+ * closest single searched database pose to the truth per frame (eval/oracle.ts, a reference that knows the answer).
+ */
+export const CONDITION_PARAMS: Record<Condition, Partial<AccentParams> | 'ik' | 'oracle'> = {
   coolmoves: { align: true, smooth: true },
-  ik: null,
+  ik: 'ik',
   noAlignNoSmooth: { align: false, smooth: false },
   alignOnly: { align: true, smooth: false },
+  oracle: 'oracle',
 };
 
 export const PROTOCOLS = ['crossTrial', 'crossSubject', 'external'] as const;
@@ -180,16 +185,25 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
     };
     for (const cond of conditions) {
       const cp = CONDITION_PARAMS[cond];
-      let solver: PoseSolver;
-      if (cp === null) solver = ik;
-      else {
-        if (!engine) { engine = engineFor(task.searched); engine.keepWindows(fold.keep); backendName = engine.backend; }
-        engine.setParams({ ...base, ...cp });
-        solver = engine;
-      }
-      solver.setBody(body);
       const s = emptySums();
-      for (const rec of recs) mergeSums(s, scoreRecording(solver, rec, scratch));
+      if (cp === 'oracle') {
+        const rows = candidateRows(task.searched.db, fold.keep);
+        for (const rec of recs) {
+          const out = scratch.subarray(0, rec.frames * POSE_FLOATS);
+          oraclePoses(task.searched.db, rows, body.height, rec, out);
+          mergeSums(s, clipSums(out, rec.truth, rec.frames));
+        }
+      } else {
+        let solver: PoseSolver;
+        if (cp === 'ik') solver = ik;
+        else {
+          if (!engine) { engine = engineFor(task.searched); engine.keepWindows(fold.keep); backendName = engine.backend; }
+          engine.setParams({ ...base, ...cp });
+          solver = engine;
+        }
+        solver.setBody(body);
+        for (const rec of recs) mergeSums(s, scoreRecording(solver, rec, scratch));
+      }
       const m = finalise(s);
       result.conditions[cond] = m;
       const byCond = sums.get(activity) ?? new Map();

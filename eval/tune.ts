@@ -56,7 +56,7 @@ function main(argv: string[]): void {
   }
   const o = parseArgs(rest);
   const dbs = loadDatabases(o);
-  const conditions = o.conditions.length === 4 ? (['coolmoves'] as Condition[]) : o.conditions;
+  const conditions = rest.includes('--conditions') ? o.conditions : (['coolmoves'] as Condition[]);
   const builds = dbs.map((d) => `${d.name}: stride ${d.db.meta.strideFrames}, ${d.db.meta.featureFrame}, weights ${d.db.meta.groupWeights.join('/')}`);
   console.log(`tune: split ${split}; ${builds.join('; ')}`);
   for (const point of expandGrid(grid)) {

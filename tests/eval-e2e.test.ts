@@ -1,0 +1,115 @@
+// A whole evaluation run over small databases: every protocol, every condition, all three outputs.
+import { mkdtempSync, readFileSync, existsSync, readdirSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { afterAll, describe, expect, it } from 'vitest';
+import { CONDITIONS, runEvaluation, type EvalDatabase } from '../eval/runner.ts';
+import { writeOutputs } from '../eval/report.ts';
+import { barChartSvg, niceAxis } from '../eval/charts.ts';
+import { loadDatabase, main, parseArgs } from '../eval/cli.ts';
+import { syntheticMotionDb } from './fixtures/eval/synthetic-db.ts';
+
+const dirs: string[] = [];
+const tempDir = () => { const d = mkdtempSync(join(tmpdir(), 'eval-test-')); dirs.push(d); return d; };
+afterAll(() => { for (const d of dirs) rmSync(d, { recursive: true, force: true }); });
+
+const METRIC_KEYS = ['fullCm', 'upperCm', 'lowerCm', 'leftHandCm', 'rightHandCm', 'corrLeft', 'corrRight', 'mpjveCmS', 'jitter', 'gtJitter'];
+
+describe('end-to-end evaluation', () => {
+  it('runs every condition over a synthetic two-subject database and a one-trial database, and writes markdown, JSON and SVG', () => {
+    const t0 = performance.now();
+    const walk: EvalDatabase = { name: 'walk', activity: 'walk', db: syntheticMotionDb({ name: 'walk' }) };
+    const tiny = loadDatabase(join(__dirname, 'vectors', 'tiny.cmdb'));
+    const lines: string[] = [];
+    const r = runEvaluation({ databases: [walk, tiny], log: (l) => lines.push(l) });
+    // One progress line per fold: 5 trials + 2 subjects + 2 halves.
+    expect(lines).toHaveLength(9);
+    expect(r.activities.walk.protocols.crossTrial).toMatchObject({ split: 'trial', folds: 5 });
+    expect(r.activities.walk.protocols.crossSubject).toMatchObject({ split: 'subject', folds: 2 });
+    expect(r.activities[tiny.activity].protocols.crossTrial).toMatchObject({ split: 'halves', folds: 2 });
+    expect(r.activities[tiny.activity].protocols.crossSubject).toBeUndefined();
+    for (const c of CONDITIONS) {
+      for (const p of ['crossTrial', 'crossSubject'] as const) {
+        const m = r.conditions[c]![p]!;
+        for (const k of METRIC_KEYS) expect(Number.isFinite(m[k as keyof typeof m]), `${c}.${p}.${k}`).toBe(true);
+      }
+    }
+    // Top level = all held-out frames of both databases.
+    const frames = r.activities.walk.protocols.crossTrial!.frames + r.activities[tiny.activity].protocols.crossTrial!.frames;
+    expect(r.conditions.coolmoves!.crossTrial!.frames).toBe(frames);
+    expect(r.activities.walk.protocols.crossTrial!.frames).toBe(walk.db.frames);
+    // The synthetic walk is easy for the matcher; the oracle is a floor for a single database pose.
+    expect(r.conditions.coolmoves!.crossTrial!.fullCm).toBeLessThan(10);
+    expect(r.conditions.oracle!.crossTrial!.fullCm).toBeLessThan(r.conditions.noAlignNoSmooth!.crossTrial!.fullCm);
+
+    const dir = tempDir();
+    const json = join(dir, 'extra.json');
+    const files = writeOutputs(r, [walk, tiny], dir, 'test', json);
+    expect(files.length).toBeGreaterThanOrEqual(7);
+    const md = readFileSync(join(dir, 'README.md'), 'utf8');
+    expect(md).toContain('| CoolMoves (full) |');
+    expect(md).toContain('halves (single trial: two time halves, 9-frame guard)');
+    const out = JSON.parse(readFileSync(join(dir, 'results.json'), 'utf8'));
+    expect(JSON.parse(readFileSync(json, 'utf8')).schema).toBe(out.schema);
+    for (const c of ['coolmoves', 'ik', 'noAlignNoSmooth', 'alignOnly']) {
+      for (const k of METRIC_KEYS) expect(typeof out.conditions[c].crossTrial[k]).toBe('number');
+      expect(typeof out.activities.walk.conditions[c].crossSubject.fullCm).toBe('number');
+    }
+    expect(out.activities.walk.conditions.coolmoves.crossTrial.fullCm).toBeCloseTo(r.activities.walk.conditions.coolmoves!.crossTrial!.fullCm, 3);
+    expect(out.folds).toHaveLength(9);
+    expect(out.targets.length).toBeGreaterThan(5);
+    const svgs = readdirSync(dir).filter((f) => f.endsWith('.svg')).sort();
+    expect(svgs).toEqual(['fig4a-body-parts-crossSubject.svg', 'fig4a-body-parts-crossTrial.svg', 'fig4b-activities-crossSubject.svg', 'fig4b-activities-crossTrial.svg']);
+    for (const f of svgs) {
+      const svg = readFileSync(join(dir, f), 'utf8');
+      expect(svg.startsWith('<svg xmlns="http://www.w3.org/2000/svg"')).toBe(true);
+      expect(svg.trim().endsWith('</svg>')).toBe(true);
+      expect(svg).toContain('CoolMoves (full)'); // legend
+      expect((svg.match(/<rect [^>]*><title>/g) ?? []).length).toBeGreaterThan(4); // bars
+    }
+    expect(performance.now() - t0).toBeLessThan(30000);
+  });
+
+  it('the CLI loads a .cmdb file, runs --quick and writes to --out', () => {
+    const dir = tempDir();
+    const log: string[] = [];
+    const orig = console.log;
+    console.log = (...a: unknown[]) => { log.push(a.join(' ')); };
+    try {
+      expect(main(['--db', join(__dirname, 'vectors', 'tiny.cmdb'), '--quick', '--out', dir, '--conditions', 'coolmoves,ik'])).toBe(0);
+    } finally { console.log = orig; }
+    expect(existsSync(join(dir, 'README.md'))).toBe(true);
+    expect(existsSync(join(dir, 'results.json'))).toBe(true);
+    expect(existsSync(join(dir, 'fig4a-body-parts-crossTrial.svg'))).toBe(true);
+    expect(log.some((l) => l.includes('halves'))).toBe(true);
+    const out = JSON.parse(readFileSync(join(dir, 'results.json'), 'utf8'));
+    expect(Object.keys(out.conditions)).toEqual(['coolmoves', 'ik']);
+    expect(out.quick).toBe(true);
+  });
+});
+
+describe('CLI arguments', () => {
+  it('parses lists, JSON parameters and rejects unknown names', () => {
+    const o = parseArgs(['--db', 'a,b', '--db=c', '--conditions', 'ik,coolmoves', '--params', '{"kLeft":3,"threshold":"Infinity"}', '--quick']);
+    expect(o.dbs).toEqual(['a', 'b', 'c']);
+    expect(o.conditions).toEqual(['ik', 'coolmoves']);
+    expect(o.params).toEqual({ kLeft: 3, threshold: Infinity });
+    expect(o.quick).toBe(true);
+    expect(() => parseArgs(['--conditions', 'nope'])).toThrow(/unknown condition/);
+    expect(() => parseArgs(['--frobnicate'])).toThrow(/unknown argument/);
+  });
+});
+
+describe('charts', () => {
+  it('nice axes', () => {
+    expect(niceAxis(23)).toEqual({ top: 25, step: 5 });
+    expect(niceAxis(0.93)).toEqual({ top: 1, step: 0.2 });
+  });
+  it('a bar per value, a gap for a missing one, escaped labels', () => {
+    const svg = barChartSvg({ title: 'A & B', yLabel: 'cm', groups: ['x', 'y'], series: [{ name: 's<1>', colour: '#123456', values: [3, null] }, { name: 't', colour: '#654321', values: [1, 2] }] });
+    expect((svg.match(/<rect [^>]*><title>/g) ?? []).length).toBe(3);
+    expect(svg).toContain('n/a');
+    expect(svg).toContain('A &amp; B');
+    expect(svg).toContain('s&lt;1&gt;');
+  });
+});
