@@ -37,7 +37,6 @@ export class ErrorLog {
     try { return await fn(); } finally { this.allowed.splice(this.allowed.indexOf(re), 1); }
   }
   private add(text: string): void {
-    if (/favicon\.ico/.test(text)) return; // not ours: the page links favicon.svg
     if (this.allowed.some((re) => re.test(text))) return;
     this.errors.push(text);
   }
