@@ -16,7 +16,7 @@ import { ewmaStep, matchWeight, MW_DIST, MW_MIN, MW_SCALE, MW_STEPS, MW_STEP_WEI
 import {
   enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo,
 } from './retarget.ts';
-import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
+import { LiveFeaturiser, normaliseFeature, yawOfQuatAt, type HandWindow } from './features.ts';
 import { solveTwoBone } from './ik/two-bone.ts';
 
 export interface AccentParams {
@@ -113,6 +113,11 @@ export class Accentuator implements PoseSolver {
   private readonly f = new Float64Array(F_SLOTS);
   /** matchWeight's inputs and outputs (smooth.ts MW_*). */
   private readonly mw = new Float64Array(6);
+  /**
+   * The threshold as an already-boxed number: a generic (tagged) array holds it as a heap object, so
+   * passing it to the search on every frame allocates nothing, where a double field would be re-boxed.
+   */
+  private readonly thresholdArg: unknown[] = [Infinity, null];
   /** The current match's yaw and scale, for rotateYaw. */
   private readonly rot = new Float64Array(2);
   /** cos and sin of the smallest hinge angle allowed. */
@@ -123,6 +128,7 @@ export class Accentuator implements PoseSolver {
     this.db = db;
     this.opts = opts;
     this.params = { ...DEFAULT_ACCENT_PARAMS, ...opts.params };
+    this.thresholdArg[0] = this.params.threshold;
     setHingeLimit(this.hingeLimit, (this.params.minHingeDegrees * Math.PI) / 180);
     this.featuriser = new LiveFeaturiser({ sampleRate: db.meta.sampleRate, windowSize: db.meta.windowSize, featureFrame: db.meta.featureFrame });
     this.refHeight = referenceHeight(db);
@@ -150,6 +156,7 @@ export class Accentuator implements PoseSolver {
     this.params.kRight = clampInt(this.params.kRight, 1, MAX_K);
     this.params.strength = clamp01(this.params.strength);
     this.params.handPull = clamp01(this.params.handPull);
+    this.thresholdArg[0] = this.params.threshold > 0 ? this.params.threshold : 0;
     setHingeLimit(this.hingeLimit, (this.params.minHingeDegrees * Math.PI) / 180);
   }
 
@@ -238,7 +245,7 @@ export class Accentuator implements PoseSolver {
       for (let i = 0; i < 81; i++) raw[i] = win.raw[i] * toDb;
       normaliseFeature(raw, hand.offset, hand.scale, this.norm);
       const index = h === 0 ? this.indexL : this.indexR;
-      const n = index.query(this.norm, h === 0 ? P.kLeft : P.kRight, P.threshold, this.rows[h], this.dist[h]);
+      const n = index.query(this.norm, h === 0 ? P.kLeft : P.kRight, this.thresholdArg[0] as number, this.rows[h], this.dist[h]);
       this.matches[h] = n;
       for (let m = 0; m < n; m++) distSum += this.dist[h][m];
       distCount += n;
@@ -263,10 +270,8 @@ export class Accentuator implements PoseSolver {
         if (P.align) kovarYaw(this.query, 0, this.windowHands, w * 54, 18, this.c, P.alignCentred, rot, 0);
         if (yawFrame) {
           // Features live in each head's yaw frame: undo the database head's yaw, apply the user's.
-          const row = windowPoseRow(this.db, w) * 7 + 3;
-          const hd = this.db.head;
-          const dbYaw = yawOfQuat(hd[row], hd[row + 1], hd[row + 2], hd[row + 3]);
-          rot[0] += userYaw - (Number.isFinite(dbYaw) ? dbYaw : 0);
+          yawOfQuatAt(this.db.head, windowPoseRow(this.db, w) * 7 + 3, rot, 1);
+          rot[0] += userYaw - (Number.isFinite(rot[1]) ? rot[1] : 0);
         }
         // Each subject's pose is scaled to the user's height by that subject's own height.
         rot[1] = this.body.height / this.subjectHeight[this.db.windowSubject[w]];

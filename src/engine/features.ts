@@ -83,16 +83,26 @@ export function projectPca(norm: FloatArray, mean: FloatArray, components: Float
 }
 
 /**
- * Yaw (rad) of quaternion (x, y, z, w): atan2(−f.x, −f.z) of its forward vector f = q·(0, 0, −1).
- * Written homogeneously in q so a slightly non-unit quaternion gives the same angle.
- * NaN when the forward vector is (within 1e-6 of) vertical, where no heading exists.
+ * Yaw (rad) of the quaternion (x, y, z, w) at q[at…at+3]: atan2(−f.x, −f.z) of its forward vector
+ * f = q·(0, 0, −1), written to out[outAt]. Written homogeneously in q so a slightly non-unit quaternion
+ * gives the same angle. NaN when the forward vector is (within 1e-6 of) vertical, where no heading exists.
+ * The result goes through an array because V8 boxes a double returned from a call it did not inline,
+ * and this runs every frame.
  */
-export function yawOfQuat(x: number, y: number, z: number, w: number): number {
+export function yawOfQuatAt(q: ArrayLike<number>, at: number, out: Float64Array, outAt: number): void {
+  const x = q[at], y = q[at + 1], z = q[at + 2], w = q[at + 3];
   // −f = third column of the rotation matrix: (2(xz + yw), 2(yz − xw), w² + z² − x² − y²).
   const sx = 2 * (x * z + y * w), sz = w * w + z * z - x * x - y * y;
   const n2 = x * x + y * y + z * z + w * w;
-  if (!(sx * sx + sz * sz > 1e-12 * n2 * n2)) return NaN;
-  return Math.atan2(sx, sz);
+  out[outAt] = sx * sx + sz * sz > 1e-12 * n2 * n2 ? Math.atan2(sx, sz) : NaN;
+}
+
+const yawScratch = new Float64Array(5);
+/** yawOfQuatAt for four numbers, returning the yaw (for code off the per-frame path). */
+export function yawOfQuat(x: number, y: number, z: number, w: number): number {
+  yawScratch[0] = x; yawScratch[1] = y; yawScratch[2] = z; yawScratch[3] = w;
+  yawOfQuatAt(yawScratch, 0, yawScratch, 4);
+  return yawScratch[4];
 }
 
 /** Turns interleaved xyz points in place by the inverse of a yaw about +Y (so that heading maps to −Z). */
@@ -199,7 +209,8 @@ export class LiveFeaturiser {
   private readonly hands: [Hand, Hand];
   private newest = -1;
   private count = 0;
-  private lastYaw = 0;
+  /** The last finite heading, [0], held while the head looks straight up or down. */
+  private readonly lastYaw = new Float64Array(1);
 
   constructor(options: LiveFeaturiserOptions = {}) {
     this.sampleRate = options.sampleRate ?? FEATURE_RATE;
@@ -268,7 +279,7 @@ export class LiveFeaturiser {
   reset(): void {
     this.newest = -1;
     this.count = 0;
-    this.lastYaw = 0;
+    this.lastYaw[0] = 0;
     for (const h of this.hands) h.held.fill(0);
     this.output.ready = false;
     this.output.complete = false;
@@ -288,7 +299,7 @@ export class LiveFeaturiser {
   push(frame: Float64Array): boolean {
     const t = frame[IN_TIME] * this.timeScale;
     const hx = frame[IN_HEAD_POS], hy = frame[IN_HEAD_POS + 1], hz = frame[IN_HEAD_POS + 2];
-    if (!Number.isFinite(t) || !this.sane(hx, hy, hz)) {
+    if (!Number.isFinite(t) || !this.saneAt(frame, IN_HEAD_POS)) {
       this.rejectedFrames++;
       return false;
     }
@@ -309,16 +320,16 @@ export class LiveFeaturiser {
     if (this.count < this.capacity) this.count++;
     this.time[k] = t;
 
-    const yaw = yawOfQuat(frame[IN_HEAD_QUAT], frame[IN_HEAD_QUAT + 1], frame[IN_HEAD_QUAT + 2], frame[IN_HEAD_QUAT + 3]);
+    yawOfQuatAt(frame, IN_HEAD_QUAT, this.yaw, k);
     // Looking straight up or down, or a broken quaternion: keep the last heading rather than snap to 0.
-    if (Number.isFinite(yaw)) this.lastYaw = yaw;
-    this.yaw[k] = this.lastYaw;
+    if (Number.isFinite(this.yaw[k])) this.lastYaw[0] = this.yaw[k];
+    else this.yaw[k] = this.lastYaw[0];
 
     for (let side = 0; side < 2; side++) {
       const h = this.hands[side];
       const px = frame[h.posAt] - hx, py = frame[h.posAt + 1] - hy, pz = frame[h.posAt + 2] - hz;
       let ok = frame[h.trackedAt] !== 0;
-      if (ok && !(this.sane(frame[h.posAt], frame[h.posAt + 1], frame[h.posAt + 2]) && px * px + py * py + pz * pz <= this.maxHandDist2)) {
+      if (ok && !(this.saneAt(frame, h.posAt) && px * px + py * py + pz * pz <= this.maxHandDist2)) {
         this.rejectedHandSamples++;
         ok = false;
       }
@@ -396,8 +407,9 @@ export class LiveFeaturiser {
     return out;
   }
 
-  private sane(x: number, y: number, z: number): boolean {
-    const m = this.maxCoord;
+  /** The point a[at…at+2] is finite and within ±maxCoordinate (read in place: no doubles cross the call). */
+  private saneAt(a: Float64Array, at: number): boolean {
+    const m = this.maxCoord, x = a[at], y = a[at + 1], z = a[at + 2];
     // Written as negated in-range tests so NaN fails too.
     return x >= -m && x <= m && y >= -m && y <= m && z >= -m && z <= m;
   }
