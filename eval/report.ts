@@ -128,10 +128,13 @@ export function markdown(r: EvalResult, dbs: readonly EvalDatabase[], command: s
   L.push('');
   const moa = r.meanOfActivities;
   L.push('Unweighted mean of the activity means (full-body cm): ' + protocols.map((p) => `${p}: ` + conds.map((c) => `${c} ${f(moa[c]?.[p]?.fullCm, 2)}`).join(', ')).join('; ') + '.', '');
-  L.push('## Targets', '');
-  L.push('| target | goal | measured | met |', '|---|---|---|---|');
-  for (const t of checkTargets(r)) L.push(`| ${t.name} | ${t.goal} | ${t.value} | ${t.met === null ? 'n/a' : t.met ? 'yes' : '**no**'} |`);
-  L.push('');
+  const targets = checkTargets(r);
+  if (targets.some((t) => t.met !== null)) {
+    L.push('## Targets', '');
+    L.push('| target | goal | measured | met |', '|---|---|---|---|');
+    for (const t of targets) L.push(`| ${t.name} | ${t.goal} | ${t.value} | ${t.met === null ? 'n/a' : t.met ? 'yes' : '**no**'} |`);
+    L.push('');
+  }
   L.push('## Databases', '');
   L.push('| database | activity | trials | subjects (height m) | clips | frames | windows | stride | feature frame |', '|---|---|---|---|---|---|---|---|---|');
   for (const d of dbs) {
@@ -205,7 +208,10 @@ export function consoleTable(r: EvalResult): string {
       L.push(`  ${name.padEnd(12)} ${p.padEnd(12)} ${info!.split.padEnd(8)} ` + conds.map((c) => `${c} ${f(a.conditions[c]?.[p as ProtocolKey]?.fullCm, 2)}`).join('  '));
     }
   }
-  L.push('\ntargets:');
-  for (const t of checkTargets(r)) L.push(`  ${t.met === null ? ' n/a' : t.met ? '  ok' : 'MISS'}  ${t.name}: ${t.value} (goal ${t.goal})`);
+  const targets = checkTargets(r);
+  if (targets.some((t) => t.met !== null)) {
+    L.push('\ntargets:');
+    for (const t of targets) L.push(`  ${t.met === null ? ' n/a' : t.met ? '  ok' : 'MISS'}  ${t.name}: ${t.value} (goal ${t.goal})`);
+  }
   return L.join('\n');
 }

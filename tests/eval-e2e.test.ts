@@ -1,9 +1,10 @@
 // A whole evaluation run over small databases: every protocol, every condition, all three outputs.
-import { mkdtempSync, readFileSync, existsSync, readdirSync, rmSync } from 'node:fs';
+import { copyFileSync, mkdirSync, mkdtempSync, readFileSync, existsSync, readdirSync, rmSync } from 'node:fs';
+import { spawnSync } from 'node:child_process';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, describe, expect, it } from 'vitest';
-import { CONDITIONS, runEvaluation, type EvalDatabase } from '../eval/runner.ts';
+import { CONDITIONS, externalFolds, runEvaluation, type EvalDatabase } from '../eval/runner.ts';
 import { writeOutputs } from '../eval/report.ts';
 import { barChartSvg, niceAxis } from '../eval/charts.ts';
 import { loadDatabase, main, parseArgs } from '../eval/cli.ts';
@@ -86,6 +87,37 @@ describe('end-to-end evaluation', () => {
     expect(Object.keys(out.conditions)).toEqual(['coolmoves', 'ik']);
     expect(out.quick).toBe(true);
   });
+});
+
+describe('external trials (--trials)', () => {
+  it('a trial that is also in the searched database is excluded by name; others search everything', () => {
+    const db = syntheticMotionDb();
+    const src: EvalDatabase = { name: 'trials', activity: 'walk', db: syntheticMotionDb({ trials: [{ trial: '01_02', subject: 0, frames: 100, freq: 1, amp: 0.2 }, { trial: '09_09', subject: 0, frames: 100, freq: 1, amp: 0.2 }] }) };
+    const folds = externalFolds({ source: src, against: { name: 'walk', activity: 'walk', db } });
+    expect(folds.map((f) => [f.name, f.split])).toEqual([['01_02', 'external'], ['09_09', 'external']]);
+    for (let w = 0; w < db.windows; w++) {
+      expect(folds[0].keep[w]).toBe(db.meta.clips[db.windowClip[w]].trial === '01_02' ? 0 : 1);
+      expect(folds[1].keep[w]).toBe(1);
+    }
+  });
+
+  const python = spawnSync('python3', ['--version']).status === 0;
+  it.skipIf(!python)('converts a folder of BVH files with python -m ingest.trials and replays it against a database', () => {
+    const dir = tempDir(), bvh = join(dir, 'bvh'), out = join(dir, 'out');
+    mkdirSync(bvh);
+    copyFileSync(join(__dirname, 'vectors', 'tiny.bvh'), join(bvh, 'tiny_02.bvh'));
+    const orig = console.log;
+    const log: string[] = [];
+    console.log = (...a: unknown[]) => { log.push(a.join(' ')); };
+    try {
+      expect(main(['--trials', bvh, '--db', join(__dirname, 'vectors', 'tiny.cmdb'), '--activity', 'tiny', '--out', out, '--conditions', 'coolmoves,ik'])).toBe(0);
+    } finally { console.log = orig; }
+    const r = JSON.parse(readFileSync(join(out, 'results.json'), 'utf8'));
+    expect(r.conditions.coolmoves.external.frames).toBe(45);
+    expect(r.activities.tiny.protocols.external).toMatchObject({ split: 'external', folds: 1 });
+    expect(r.folds[0].name).toBe('tiny_02');
+    expect(existsSync(join(out, 'fig4a-body-parts-external.svg'))).toBe(true);
+  }, 120000);
 });
 
 describe('CLI arguments', () => {
