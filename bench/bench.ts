@@ -5,6 +5,7 @@ import { readFileSync, writeFileSync, mkdirSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { PerformanceObserver } from 'node:perf_hooks';
+import { Session } from 'node:inspector';
 import { readMotionDatabase } from '../src/engine/motiondb.ts';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import { createEngine } from '../src/engine/session.ts';
@@ -44,8 +45,12 @@ function stats(samples: Float64Array): { medianMs: number; p99Ms: number; meanMs
   return { medianMs: quantile(s, 0.5), p99Ms: quantile(s, 0.99), meanMs: sum / s.length };
 }
 
-/** Counts garbage collections (any kind) while `fn` runs: zero means nothing worth collecting was allocated. */
-async function countGcs(fn: () => void): Promise<{ gcs: number; heapGrowthBytes: number }> {
+/**
+ * What `fn` allocates, two ways: the garbage collections that happen while it runs, and the bytes V8's
+ * sampling heap profiler sees allocated (including objects already collected again), which resolves a
+ * few bytes per frame where a GC count only says "none worth collecting yet".
+ */
+async function measureAllocation(fn: () => void): Promise<{ gcs: number; heapGrowthBytes: number; sampledBytes: number }> {
   const gc = (globalThis as { gc?: () => void }).gc;
   let gcs = 0;
   const obs = new PerformanceObserver((list) => { gcs += list.getEntries().length; });
@@ -56,8 +61,22 @@ async function countGcs(fn: () => void): Promise<{ gcs: number; heapGrowthBytes:
   const after = process.memoryUsage().heapUsed;
   await new Promise((r) => setTimeout(r, 50)); // let the observer deliver
   obs.disconnect();
-  return { gcs, heapGrowthBytes: after - before };
+
+  const session = new Session();
+  session.connect();
+  const post = <T>(method: string, params: object = {}) =>
+    new Promise<T>((res, rej) => session.post(method, params, (err, r) => (err ? rej(err) : res(r as T))));
+  await post('HeapProfiler.enable');
+  await post('HeapProfiler.startSampling', { samplingInterval: 128, includeObjectsCollectedByMajorGC: true, includeObjectsCollectedByMinorGC: true });
+  fn();
+  const { profile } = await post<{ profile: { head: ProfileNode } }>('HeapProfiler.stopSampling');
+  session.disconnect();
+  let sampledBytes = 0;
+  const walk = (n: ProfileNode) => { sampledBytes += n.selfSize; n.children.forEach(walk); };
+  walk(profile.head);
+  return { gcs, heapGrowthBytes: after - before, sampledBytes };
 }
+interface ProfileNode { selfSize: number; children: ProfileNode[] }
 
 async function benchDatabase(name: string, file: string, args: Args) {
   const bytes = readFileSync(file);
@@ -99,7 +118,7 @@ async function benchDatabase(name: string, file: string, args: Args) {
     for (let i = 0; i < batch; i++) { clipReplayFrame(db, clip, b * batch + i, input); engine.solve(input, out); }
     batchMs[b] = (performance.now() - s) / batch;
   }
-  const alloc = await countGcs(() => {
+  const alloc = await measureAllocation(() => {
     for (let f = 0; f < n; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); }
   });
 
@@ -124,7 +143,7 @@ async function benchDatabase(name: string, file: string, args: Args) {
     loadMs, readMs, buildMs,
     frame: { ...stats(frameMs), batchedMeanMs: stats(batchMs).medianMs },
     stages: Object.fromEntries(STAGES.map((s, i) => [s, stats(stageMs[i])])),
-    alloc: { frames: n, gcs: alloc.gcs, heapGrowthBytes: alloc.heapGrowthBytes, bytesPerFrame: Math.max(0, alloc.heapGrowthBytes) / n },
+    alloc: { frames: n, gcs: alloc.gcs, heapGrowthBytes: alloc.heapGrowthBytes, bytesPerFrame: alloc.sampledBytes / n },
     search: {
       backend: def.backend, medianMs: def.medianUs / 1000, p99Ms: def.p99Us / 1000,
       bruteMedianMs: brute.medianUs / 1000, speedupVsBrute: def.speedupVsBrute, recall: def.recall,
@@ -148,7 +167,7 @@ async function main() {
     console.log(
       `${r.name.padEnd(20)} ${String(r.windows).padStart(6)} win  frame median ${r.frame.medianMs.toFixed(3)} ms p99 ${r.frame.p99Ms.toFixed(3)} ms` +
       `  search ${r.search.backend} ${r.search.medianMs.toFixed(3)} ms (brute ${r.search.bruteMedianMs.toFixed(3)} ms, ${r.search.speedupVsBrute.toFixed(1)}×, recall ${r.search.recall.toFixed(3)})` +
-      `  load ${r.loadMs.toFixed(0)} ms  GCs ${r.alloc.gcs}`);
+      `  load ${r.loadMs.toFixed(0)} ms  GCs ${r.alloc.gcs}, ${r.alloc.bytesPerFrame.toFixed(1)} B/frame`);
   }
   const ik = benchIk();
   const largest = results.reduce((a, b) => (b.windows > a.windows ? b : a));
@@ -166,7 +185,7 @@ async function main() {
     ['frame median ≤ 0.25 ms', largest.frame.medianMs <= 0.25, `${largest.frame.medianMs.toFixed(3)} ms`],
     ['frame p99 ≤ 1 ms', largest.frame.p99Ms <= 1, `${largest.frame.p99Ms.toFixed(3)} ms`],
     ['default search ≥ 5× brute at recall ≥ 0.95', largest.search.speedupVsBrute >= 5 && largest.search.recall >= 0.95, `${largest.search.speedupVsBrute.toFixed(1)}×, recall ${largest.search.recall.toFixed(3)}`],
-    ['no allocation per frame (no GC in 10k frames)', largest.alloc.gcs === 0, `${largest.alloc.gcs} GCs, heap ${(largest.alloc.heapGrowthBytes / 1024).toFixed(1)} KiB`],
+    ['no allocation per frame (no GC in 10k frames)', largest.alloc.gcs === 0, `${largest.alloc.gcs} GCs, ${largest.alloc.bytesPerFrame.toFixed(1)} bytes/frame sampled`],
     ['load + index build ≤ 300 ms', largest.loadMs <= 300, `${largest.loadMs.toFixed(0)} ms`],
   ] as const;
   console.log('\ntargets (largest database)');

@@ -111,6 +111,24 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(biggestStep).toBeLessThan(0.06);
   });
 
+  it('leaving out part of a clip drops exactly the windows that overlap those frames', () => {
+    const db = load('boxing');
+    const engine = createEngine(db);
+    const from = 600, to = 900, size = db.meta.windowSize;
+    engine.excludeClip(0, from, to);
+    const kept = engine.kept!;
+    let dropped = 0;
+    for (let w = 0; w < db.windows; w++) {
+      const f = db.windowFrame[w];
+      const overlaps = f >= from && f - size + 1 < to;
+      expect(kept[w], `window ${w} ending at ${f}`).toBe(overlaps ? 0 : 1);
+      dropped += overlaps ? 1 : 0;
+    }
+    expect(dropped).toBeGreaterThan(0);
+    engine.excludeClip(null);
+    expect(engine.kept).toBeNull();
+  });
+
   it('is deterministic: two engines fed the same frames give bit-identical poses', () => {
     const db = load('running');
     const a = createEngine(db), b = createEngine(db);

@@ -358,13 +358,13 @@ export class App {
     // On the desktop a held-out clip of the same database is the input; the engine leaves it out.
     fetchMotionDatabase(url).then(({ db }) => {
       if (token !== this.loadToken) return;
-      const { clip, heldOut } = chooseReplayClip(db);
-      this.replay = new ClipReplay(db, clip);
+      const { clip, heldOut, from, to } = chooseReplayClip(db);
+      this.replay = new ClipReplay(db, clip, undefined, { from, to });
       this.replayHeldOut = heldOut;
       this.state.replayHeldOut = heldOut;
       this.state.replayClip = this.replay.clip.name;
       this.demoStart = performance.now();
-      engine.exclude(heldOut ? clip : null);
+      engine.exclude(heldOut ? clip : null, { from, to });
       this.ik?.reset(); this.arms.reset();
       loadEngine();
     }).catch(() => {
@@ -665,7 +665,7 @@ export class App {
 
     if (this.ikVisible) { if (!this.ikAvatar.update(this.ikPose)) this.state.nonFinitePoses++; }
     if (this.cmVisible && latest) {
-      this.arms.apply(latest.pose, input, this.cmPose);
+      this.arms.apply(latest.pose, input, this.cmPose, latest.inputTime);
       if (!this.cm.update(this.cmPose)) this.state.nonFinitePoses++;
     }
     this.cm.visible = this.cmVisible;
@@ -741,7 +741,7 @@ export class App {
     const e = this.engine, l = e?.latest;
     const rate = this.state.mode === 'xr'
       ? `XR ${this.rate.hz.toFixed(1)} Hz measured · asked ${this.state.targetFps ?? '—'} · session ${this.state.sessionFps ?? '—'}`
-      : `render ${this.rate.hz.toFixed(1)} Hz (desktop${this.replay ? `, replaying ${this.replay.clip.name}${this.replayHeldOut ? ', held out' : ', not held out (only clip)'}` : ''})`;
+      : `render ${this.rate.hz.toFixed(1)} Hz (desktop${this.replay ? `, replaying ${this.replay.clip.name}${this.replayHeldOut ? ', held out' : ''}` : ''})`;
     const lines = [
       rate,
       l ? `engine ${l.engineMs.toFixed(2)} ms · worker latency ${l.latencyMs.toFixed(1)} ms · match ${l.matchWeight.toFixed(2)}` : 'engine: no pose yet',

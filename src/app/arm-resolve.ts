@@ -12,13 +12,13 @@
 // A hand that is not tracked this frame is left as the Worker made it (the engine already put it
 // somewhere sensible); the controller's stale pose is never chased.
 //
-// Which input frame did the Worker answer? The client's `latest` carries the sequence number of its
-// own dispatches, not of our posts, so it is found by content: the engine puts the pose's head joint
+// Which input frame did the Worker answer? The client's `latest.inputTime` is that frame's time, so the
+// remembered input with that time is the one. Without it (an older client) it is found by content: the engine puts the pose's head joint
 // at the input's head joint and (with the default handPull of 1) its wrists on the input's wrists, so
 // the recent input nearest the pose in head and wrists is the one. When the engine leaves an
 // accentuation offset at the wrists this errs towards the input whose wrists are nearest, i.e. it
 // can only under-estimate the offset — the hand then sits closer to the controller, never further.
-import { IN_HEAD_POS, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, INPUT_FLOATS } from '../engine/types.ts';
+import { IN_HEAD_POS, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS } from '../engine/types.ts';
 import { J, POSE_FLOATS } from '../engine/skeleton.ts';
 import { solveTwoBone } from '../engine/ik/index.ts';
 
@@ -51,7 +51,7 @@ export class ArmResolver {
    * out = the Worker's pose brought to the current frame (see the file comment). `current` is the
    * input frame of this frame. out may not alias pose.
    */
-  apply(pose: Float32Array, current: Float64Array, out: Float32Array): void {
+  apply(pose: Float32Array, current: Float64Array, out: Float32Array, answeredTime = NaN): void {
     out.set(pose.subarray(0, POSE_FLOATS));
     const h = 3 * J.head;
     const px = pose[h], py = pose[h + 1], pz = pose[h + 2];
@@ -61,6 +61,7 @@ export class ArmResolver {
     const n = Math.min(this.count, RING);
     for (let k = 0; k < n; k++) {
       const slot = ((this.count - 1 - k) % RING) * INPUT_FLOATS;
+      if (this.ring[slot + IN_TIME] === answeredTime) { best = k; bestD = 0; break; }
       let d = sq(this.ring, slot + IN_HEAD_POS, pose, h);
       for (const arm of ARMS) if (this.ring[slot + arm.tracked] !== 0) d += sq(this.ring, slot + arm.pos, pose, 3 * arm.c);
       if (d < bestD - 1e-12) { bestD = d; best = k; }
@@ -91,10 +92,9 @@ export class ArmResolver {
       if (!Number.isFinite(gx + gy + gz)) continue;
       const upper = dist(pose, a, b), lower = dist(pose, b, c);
       if (!(upper > 1e-4 && lower > 1e-4)) continue;
-      // Bend hint: the pose's own elbow direction (solveTwoBone takes a direction; only its part
-      // perpendicular to shoulder → target matters).
-      solveTwoBone(out, a, b, c, gx, gy, gz,
-        out[3 * b] - out[3 * a], out[3 * b + 1] - out[3 * a + 1], out[3 * b + 2] - out[3 * a + 2], upper, lower);
+      // Bend goal: the pose's own elbow (solveTwoBone takes a point; only its offset perpendicular to
+      // shoulder → target matters), so the arm keeps its style.
+      solveTwoBone(out, a, b, c, gx, gy, gz, out[3 * b], out[3 * b + 1], out[3 * b + 2], upper, lower);
     }
   }
 }

@@ -22,18 +22,20 @@ const CENTRE_WINDOW = 90;
 export interface ReplayClip { index: number; name: string; frames: number }
 
 /**
- * The clip to replay: the longest clip that holds at most half of the database's frames, held out of
- * the search. A database of a single clip (each Bandai-Namco style is one take) can't spare one:
- * then its clip is replayed and `heldOut` is false (the engine searches everything, the replay included).
+ * What to replay: the longest clip that holds at most half of the database's frames, held out of the
+ * search. A database of a single clip (boxing's 02_05, each Bandai-Namco style) replays the second half
+ * of its clip, and only that half (with the windows overlapping it) is left out of the search: the
+ * paper's protocol for an activity with a single trial, split in time.
  */
-export function chooseReplayClip(db: MotionDatabase): { clip: number; heldOut: boolean } {
+export function chooseReplayClip(db: MotionDatabase): { clip: number; heldOut: boolean; from: number; to: number } {
   const clips = db.meta.clips;
   let best = -1;
   clips.forEach((c, i) => { if (c.frames * 2 <= db.frames && (best < 0 || c.frames > clips[best].frames)) best = i; });
-  if (best >= 0 && clips.length >= 2) return { clip: best, heldOut: true };
+  if (best >= 0 && clips.length >= 2) return { clip: best, heldOut: true, from: 0, to: clips[best].frames };
   let longest = 0;
   clips.forEach((c, i) => { if (c.frames > clips[longest].frames) longest = i; });
-  return { clip: longest, heldOut: false };
+  const frames = clips[longest].frames;
+  return { clip: longest, heldOut: true, from: Math.floor(frames / 2), to: frames };
 }
 
 export class ClipReplay {
@@ -43,15 +45,19 @@ export class ClipReplay {
   private readonly centre: Float32Array; // frames × 2 (x, z) to subtract
   private readonly frames: number;
 
-  constructor(db: MotionDatabase, clipIndex: number, placeAt: { x: number; z: number } = { x: 0, z: 0 }) {
+  /** Replays frames [range.from, range.to) of the clip (all of it by default). */
+  constructor(db: MotionDatabase, clipIndex: number, placeAt: { x: number; z: number } = { x: 0, z: 0 },
+    range: { from: number; to: number } = { from: 0, to: Number.MAX_SAFE_INTEGER }) {
     const c = db.meta.clips[clipIndex];
     if (!c) throw new Error(`no clip ${clipIndex} in ${db.meta.name}`);
-    this.clip = { index: clipIndex, name: c.name, frames: c.frames };
-    const F = this.frames = c.frames;
-    this.head = db.head.slice(c.poseOffset * 7, (c.poseOffset + F) * 7);
+    const first = Math.max(0, Math.min(range.from, c.frames - 1));
+    const F = this.frames = Math.max(1, Math.min(range.to, c.frames) - first);
+    this.clip = { index: clipIndex, name: c.name, frames: F };
+    const start = c.poseOffset + first;
+    this.head = db.head.slice(start * 7, (start + F) * 7);
     this.hands = new Float32Array(F * 6);
     for (let f = 0; f < F; f++) {
-      const p = (c.poseOffset + f) * POSE_FLOATS;
+      const p = (start + f) * POSE_FLOATS;
       for (let a = 0; a < 3; a++) {
         this.hands[6 * f + a] = db.poses[p + 3 * J.leftHand + a];
         this.hands[6 * f + 3 + a] = db.poses[p + 3 * J.rightHand + a];

@@ -19,10 +19,15 @@ export interface EngineSession extends PoseSolver {
   /** The last frame's global match weight. */
   readonly matchWeight: number;
   setParams(p: SessionParams): void;
-  /** Leaves one clip's windows (and their augmented copies) out of the search, or none. */
-  excludeClip(clip: number | null): void;
+  /**
+   * Leaves one clip's windows (and their augmented copies) out of the search, or only the windows that
+   * overlap its frames [from, to) (a held-out part of a single-clip database), or none (null).
+   */
+  excludeClip(clip: number | null, from?: number, to?: number): void;
   /** Keeps only the windows `keep` marks (null: all): leave-one-trial-out and leave-one-subject-out folds. */
   keepWindows(keep: Uint8Array | null): void;
+  /** The windows currently searched (1) and left out (0); null when all are searched. */
+  readonly kept: Uint8Array | null;
 }
 
 export const SEARCH_BACKENDS: readonly SearchBackend[] = [
@@ -73,12 +78,22 @@ export function createEngine(db: MotionDatabase, opts: { params?: SessionParams;
         if (next !== backend) { backend = next; rebuild(); }
       }
     },
-    excludeClip(clip: number | null) {
+    excludeClip(clip: number | null, from = 0, to = Number.MAX_SAFE_INTEGER) {
       if (clip === null) keep = null;
-      else { keep = new Uint8Array(db.windows); for (let w = 0; w < db.windows; w++) keep[w] = db.windowClip[w] === clip ? 0 : 1; }
+      else {
+        // A window ending at frame f spans f − windowSize + 1 … f: it overlaps [from, to) when f ≥ from
+        // and f − windowSize + 1 < to.
+        const last = to + db.meta.windowSize - 1;
+        keep = new Uint8Array(db.windows);
+        for (let w = 0; w < db.windows; w++) {
+          const f = db.windowFrame[w];
+          keep[w] = db.windowClip[w] === clip && f >= from && f < last ? 0 : 1;
+        }
+      }
       rebuild();
       acc.reset();
     },
     keepWindows(k: Uint8Array | null) { keep = k; rebuild(); acc.reset(); },
+    get kept() { return keep; },
   };
 }

@@ -2,7 +2,7 @@
 // whenever it draws: it never waits for the Worker (latest pose wins). Buffers circulate in a pool, so
 // after the first few frames nothing is allocated. A Worker that throws, or stops answering, is replaced
 // and given back its database, parameters and body, while the app keeps drawing its IK avatar.
-import { INPUT_FLOATS, type BodyCalibration } from '../engine/types.ts';
+import { IN_TIME, INPUT_FLOATS, type BodyCalibration } from '../engine/types.ts';
 import { POSE_FLOATS } from '../engine/skeleton.ts';
 import type { EngineParams, FromWorker, ToWorker } from './protocol.ts';
 
@@ -25,6 +25,8 @@ export interface LatestPose {
   /** From post() to the pose's arrival on this thread. */
   latencyMs: number;
   seq: number;
+  /** IN_TIME of the input frame this pose answers. */
+  inputTime: number;
 }
 
 export class EngineError extends Error {
@@ -57,7 +59,7 @@ export class EngineClient {
   private readonly pending = new Map<number, Pending>();
   private params: Partial<EngineParams> = {};
   private body: BodyCalibration | null = null;
-  private excluded: number | null = null;
+  private excluded: { clip: number; from: number; to: number } | null = null;
   private url: string | null = null;
   private lastReplyAt = 0;
   private oldestUnansweredAt = 0;
@@ -107,10 +109,13 @@ export class EngineClient {
     this.send({ type: 'body', body: this.body });
   }
 
-  /** Leaves one clip of the database out of the search (a held-out replay), or none. */
-  exclude(clip: number | null): void {
-    this.excluded = clip;
-    this.send({ type: 'exclude', clip });
+  /**
+   * Leaves one clip of the database out of the search (a held-out replay), or only its frames
+   * [range.from, range.to) and the windows that overlap them, or nothing (null).
+   */
+  exclude(clip: number | null, range?: { from: number; to: number }): void {
+    this.excluded = clip === null ? null : { clip, from: range?.from ?? 0, to: range?.to ?? Number.MAX_SAFE_INTEGER };
+    this.send({ type: 'exclude', ...(this.excluded ?? { clip: null }) });
   }
 
   reset(): void { this.send({ type: 'reset' }); }
@@ -134,7 +139,7 @@ export class EngineClient {
     this.spawn();
     if (this.body) this.send({ type: 'body', body: this.body });
     if (Object.keys(this.params).length) this.send({ type: 'params', params: this.params });
-    if (this.excluded !== null) this.send({ type: 'exclude', clip: this.excluded });
+    if (this.excluded !== null) this.send({ type: 'exclude', ...this.excluded });
     const pending = [...this.pending.entries()];
     if (pending.length) for (const [id, p] of pending) this.send({ type: 'load', id, url: p.url });
     else if (this.url) { this.setStatus({ state: 'loading' }); this.load(this.url).catch(() => { /* reported via status */ }); }
@@ -195,10 +200,10 @@ export class EngineClient {
         this.inputPool.push(m.input);
         if (m.pose.length === POSE_FLOATS) {
           if (this.latest) this.posePool.push(this.latest.pose);
-          else this.latest = { pose: m.pose, matchWeight: 0, engineMs: 0, latencyMs: 0, seq: 0 };
+          else this.latest = { pose: m.pose, matchWeight: 0, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
           const l = this.latest;
           l.pose = m.pose; l.matchWeight = m.matchWeight; l.engineMs = m.engineMs;
-          l.latencyMs = now - m.sentAt; l.seq = m.seq;
+          l.latencyMs = now - m.sentAt; l.seq = m.seq; l.inputTime = m.input[IN_TIME];
         }
         if (this.hasWaiting && this.status.state === 'ready') { this.hasWaiting = false; this.dispatch(this.waiting, now); }
         break;

@@ -12,7 +12,7 @@ const scope = self as unknown as { postMessage(m: FromWorker, transfer?: Transfe
 let engine: EngineSession | null = null;
 let params: Record<string, unknown> = {};
 let body: BodyCalibration | null = null;
-let exclude: number | null = null;
+let exclude: { clip: number | null; from?: number; to?: number } = { clip: null };
 let loadToken = 0;
 const FETCH_TIMEOUT_MS = 15000;
 
@@ -27,7 +27,7 @@ async function load(id: number, url: string): Promise<void> {
     if (token !== loadToken) return; // a newer load superseded this one
     const next = createEngine(db, { params, backend: (params.backend as string) || undefined });
     if (body) next.setBody(body);
-    if (exclude !== null) next.excludeClip(exclude);
+    if (exclude.clip !== null) next.excludeClip(exclude.clip, exclude.from, exclude.to);
     engine = next;
     post({ type: 'loaded', id, name: db.meta.name, windows: db.windows, loadMs: performance.now() - t0, buildMs: next.buildMs, backend: next.backend });
   } catch (err) {
@@ -43,7 +43,7 @@ scope.onmessage = (e: MessageEvent<ToWorker>) => {
     case 'load': void load(m.id, m.url); break;
     case 'params': params = { ...params, ...m.params }; engine?.setParams(m.params); break;
     case 'body': body = m.body; engine?.setBody(m.body); break;
-    case 'exclude': exclude = m.clip; engine?.excludeClip(m.clip); break;
+    case 'exclude': exclude = m; engine?.excludeClip(m.clip, m.from, m.to); break;
     case 'reset': engine?.reset(); break;
     case 'crash': throw new Error('crash requested by test hook');
     case 'frame': {

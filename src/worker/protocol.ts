@@ -24,7 +24,8 @@ export type ToWorker =
   | { type: 'load'; id: number; url: string }
   | { type: 'params'; params: Partial<EngineParams> }
   | { type: 'body'; body: BodyCalibration }
-  | { type: 'exclude'; clip: number | null }
+  /** Leave clip `clip` (its frames [from, to) when given) out of the search; null: search everything. */
+  | { type: 'exclude'; clip: number | null; from?: number; to?: number }
   | { type: 'reset' }
   /** `input` is a transferred Float64Array(INPUT_FLOATS); `recycle` returns an old pose buffer. */
   | { type: 'frame'; seq: number; sentAt: number; input: Float64Array; recycle: Float32Array | null }

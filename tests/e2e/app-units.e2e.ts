@@ -157,8 +157,10 @@ describe('demo replay and database list', () => {
   const db = readMotionDatabase(bytes);
 
   it('input head = HEAD, hands = head + POSE wrists, re-centred horizontally by the same offset', () => {
-    const { clip, heldOut } = chooseReplayClip(db);
-    expect(heldOut).toBe(db.meta.clips.length >= 2);
+    const { clip, heldOut, from, to } = chooseReplayClip(db);
+    expect(heldOut).toBe(true);
+    // A single-clip database replays (and holds out) the second half of its clip.
+    if (db.meta.clips.length === 1) expect([from, to]).toEqual([Math.floor(db.meta.clips[0].frames / 2), db.meta.clips[0].frames]);
     const r = new ClipReplay(db, clip);
     const f = createInputFrame();
     const c = db.meta.clips[clip];

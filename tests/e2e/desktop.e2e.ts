@@ -23,9 +23,9 @@ describe('desktop page', () => {
     const s0 = await snapshot(page);
     expect(s0.state.mode).toBe('desktop');
     expect(s0.database).toBe('boxing');
-    // boxing.cmdb holds a single clip, so it can't be held out of its own search (reported as such).
+    // boxing.cmdb holds a single clip: its second half is replayed and left out of the search.
     expect(s0.state.replayClip).toBe('02_05');
-    expect(s0.state.replayHeldOut).toBe(false);
+    expect(s0.state.replayHeldOut).toBe(true);
     await expectMoving();
     await shot(page, 'desktop');
   });
