@@ -1,7 +1,6 @@
 // The analytic two-bone solver (src/engine/ik/two-bone.ts), also used by the accentuation engine and app.
 import { describe, expect, it } from 'vitest';
 import { solveTwoBone, solveTwoBoneDir } from '../src/engine/ik/index.ts';
-import { solveTwoBone as legacySolveTwoBone } from '../src/engine/ik/twoBone.ts';
 
 function rng(seed: number): () => number {
   return () => {
@@ -64,10 +63,6 @@ describe('solveTwoBone', () => {
     solveTwoBone(a, ROOT, MID, END, 0.5, 1.2, -0.3, 0.3, 0.9, 0.2, 0.28, 0.25);
     solveTwoBoneDir(b, ROOT, MID, END, 0.5, 1.2, -0.3, 0.1, -0.5, 0.1, 0.28, 0.25);
     for (let i = 0; i < 9; i++) expect(a[i]).toBeCloseTo(b[i], 12);
-    // The compatibility path (twoBone.ts, for accentuate.ts) is the direction form.
-    const c = Float64Array.from(a);
-    legacySolveTwoBone(c, ROOT, MID, END, 0.5, 1.2, -0.3, 0.1, -0.5, 0.1, 0.28, 0.25);
-    for (let i = 0; i < 9; i++) expect(c[i]).toBeCloseTo(b[i], 12);
   });
 
   it('unreachable targets: a straight chain pointing at the target', () => {

@@ -21,7 +21,7 @@
 import { J, JOINT_COUNT, POSE_FLOATS } from '../skeleton.ts';
 import {
   DEFAULT_BODY, IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_QUAT, IN_LEFT_TRACKED, IN_RIGHT_POS,
-  IN_RIGHT_QUAT, IN_RIGHT_TRACKED, IN_TIME, type BodyCalibration, type PoseSolver,
+  IN_RIGHT_QUAT, IN_RIGHT_TRACKED, IN_TIME, createInputFrame, type BodyCalibration, type PoseSolver,
 } from '../types.ts';
 import { AXIS_NEG_Z, AXIS_X, headingOf, qidentity, qmul, qrotate } from './math.ts';
 import {
@@ -154,6 +154,7 @@ export class IkSolver implements PoseSolver {
     this.f[F_RELAX_PITCH] = relaxPitchFor(this.opts);
     this.setBody(body);
     this.reset();
+    primeOnce();
   }
 
   /** The resolved body in use (clamped height, derived arm span). */
@@ -191,20 +192,36 @@ export class IkSolver implements PoseSolver {
   }
 
   solve(input: Float64Array, out: Float32Array): void {
-    const o = this.opts, st = this.state, p = this.p, r = this.r, f = this.f, head = this.head;
+    // A thin sequence of small steps: no arithmetic here, because until V8 optimises a function its
+    // double arithmetic allocates, and this, the largest, is optimised last.
     this.readTime(input);
-    const dt = f[F_DT];
     this.readHead(input);
-    for (let side = 0; side < 2; side++) this.readHand(input, side);
+    this.readHand(input, 0);
+    this.readHand(input, 1);
+    this.updateHead();
+    this.updateTracking();
+    this.updateBodyYaw();
+    this.updateFeetAndSpine();
+    this.solveLeg(0);
+    this.solveLeg(1);
+    this.solveArm(0);
+    this.solveArm(1);
+    this.publishState();
+    this.write(out);
+  }
 
+  // ------------------------------------------------------------------------------------------ body
+
+  /** Head yaw, first-frame setup, and the head's floor velocity. */
+  private updateHead(): void {
+    const r = this.r, f = this.f, head = this.head, dt = f[F_DT];
     // Head yaw; below 0.2 the heading is unreliable (some upside-down orientations), keep the last.
     headingOf(r, R_TMP, this.headQ, 0);
     if (r[R_TMP + 2] > 0.2) f[F_HEAD_YAW] = Math.atan2(-r[R_TMP], -r[R_TMP + 1]);
-    const headYaw = f[F_HEAD_YAW];
 
     if (!this.initialized) {
       this.initialized = true;
-      this.yawFilter.yaw = headYaw;
+      this.yawFilter.yaw = f[F_HEAD_YAW];
       this.prevHead.set(head);
       f[F_VX] = 0; f[F_VZ] = 0;
       f[F_TRACK_W] = this.tracked[0]; f[F_TRACK_W + 1] = this.tracked[1];
@@ -221,46 +238,50 @@ export class IkSolver implements PoseSolver {
       f[F_VX] = vx; f[F_VZ] = vz;
     }
     this.prevHead.set(head);
+  }
 
-    // Tracked weights ramp linearly (so they reach exactly 1 and the hands are then exact).
+  /** Tracked weights ramp linearly (so they reach exactly 1 and the hands are then exact). */
+  private updateTracking(): void {
+    const o = this.opts, f = this.f, dt = f[F_DT];
     const up = o.trackBlendTime > 0 ? dt / o.trackBlendTime : 1, down = o.relaxBlendTime > 0 ? dt / o.relaxBlendTime : 1;
     for (let side = 0; side < 2; side++) {
       const w = f[F_TRACK_W + side] + (this.tracked[side] ? up : -down);
       f[F_TRACK_W + side] = w < 0 ? 0 : w > 1 ? 1 : w;
     }
+  }
 
-    // Body yaw, informed by the hands when both are tracked.
-    const yio = this.yio;
-    yio[YAW_DT] = dt; yio[YAW_HEAD] = headYaw; yio[YAW_HANDS] = headYaw; yio[YAW_HANDS_TRUST] = 0;
+  /** Body yaw, informed by the hands when both are tracked. */
+  private updateBodyYaw(): void {
+    const r = this.r, f = this.f, yio = this.yio, headYaw = f[F_HEAD_YAW];
+    yio[YAW_DT] = f[F_DT]; yio[YAW_HEAD] = headYaw; yio[YAW_HANDS] = headYaw; yio[YAW_HANDS_TRUST] = 0;
     if (this.tracked[0] && this.tracked[1]) {
-      handsHeading(r, R_TMP, this.live, 0, head, 0);
+      handsHeading(r, R_TMP, this.live, 0, this.head, 0);
       const wl = f[F_TRACK_W], wr = f[F_TRACK_W + 1];
       yio[YAW_HANDS] = r[R_TMP];
       yio[YAW_HANDS_TRUST] = r[R_TMP + 1] * wl * wl * (3 - 2 * wl) * wr * wr * (3 - 2 * wr);
     }
     this.yawFilter.update(yio);
-    const bodyYaw = this.yawFilter.yaw;
+  }
 
-    // Feet, then the spine over them.
-    const lio = this.lio;
-    lio[LOCO_DT] = dt; lio[LOCO_CX] = head[0]; lio[LOCO_CZ] = head[2]; lio[LOCO_YAW] = bodyYaw;
+  /** Feet (stepping under the head), then the spine hung from the head over them. */
+  private updateFeetAndSpine(): void {
+    const f = this.f, p = this.p, head = this.head, lio = this.lio, tp = this.tp, bodyYaw = this.yawFilter.yaw;
+    lio[LOCO_DT] = f[F_DT]; lio[LOCO_CX] = head[0]; lio[LOCO_CZ] = head[2]; lio[LOCO_YAW] = bodyYaw;
     lio[LOCO_VX] = f[F_VX]; lio[LOCO_VZ] = f[F_VZ];
     this.loco.update(lio);
     p[3 * J.head] = head[0]; p[3 * J.head + 1] = head[1]; p[3 * J.head + 2] = head[2];
-    const tp = this.tp;
     this.loco.readSupport(tp, T_SUPPORT_X);
-    tp[T_BODY_YAW] = bodyYaw; tp[T_HEAD_YAW] = headYaw; tp[T_STANDING_HEAD_Y] = f[F_STANDING_HEAD_Y];
-    tp[T_SPINE_LENGTH] = f[F_SPINE_LEN]; tp[T_MIN_HIPS_Y] = o.minHipsHeight * f[F_HEIGHT];
+    tp[T_BODY_YAW] = bodyYaw; tp[T_HEAD_YAW] = f[F_HEAD_YAW]; tp[T_STANDING_HEAD_Y] = f[F_STANDING_HEAD_Y];
+    tp[T_SPINE_LENGTH] = f[F_SPINE_LEN]; tp[T_MIN_HIPS_Y] = this.opts.minHipsHeight * f[F_HEIGHT];
     this.torso.solve(p, this.off, this.headQ, 0, tp);
+  }
 
-    for (let side = 0; side < 2; side++) this.solveLeg(side);
-    for (let side = 0; side < 2; side++) this.solveArm(side);
-
-    st.bodyYaw = bodyYaw; st.headYaw = headYaw; st.dt = dt;
+  private publishState(): void {
+    const st = this.state, f = this.f;
+    st.bodyYaw = this.yawFilter.yaw; st.headYaw = f[F_HEAD_YAW]; st.dt = f[F_DT];
     st.steps = this.loco.steps; st.snaps = this.loco.snaps;
     st.leftStepping = this.loco.isStepping(0); st.rightStepping = this.loco.isStepping(1);
     st.leftTrackedWeight = f[F_TRACK_W]; st.rightTrackedWeight = f[F_TRACK_W + 1];
-    this.write(out);
   }
 
   // ------------------------------------------------------------------------------------------ input
@@ -331,7 +352,7 @@ export class IkSolver implements PoseSolver {
     // maxHeelLift. In the foot's vertical plane (forward f, up y) the ankle sits at angle β around the
     // toes; find the angle γ ≤ β at which hip → ankle equals the leg's reach.
     const hipX = p[3 * g.upper], hipY = p[3 * g.upper + 1], hipZ = p[3 * g.upper + 2];
-    const reach = (this.len[g.lower] + this.len[g.foot]) * 0.9995;
+    const reach = (this.len[g.lower] + this.len[g.foot]) * 0.9995, maxLift = this.opts.maxHeelLift;
     const ex0 = hipX - ax, ey0 = hipY - ay, ez0 = hipZ - az;
     if (ex0 * ex0 + ey0 * ey0 + ez0 * ez0 > reach * reach) {
       const vf = (ax - tx) * ffx + (az - tz) * ffz, vy = ay - ty;
@@ -343,7 +364,7 @@ export class IkSolver implements PoseSolver {
       const kr = k / rho;
       const gamma = kr >= 1 ? omega : omega + Math.acos(kr < -1 ? -1 : kr);
       let lift = beta - gamma;
-      lift = lift < 0 ? 0 : lift > this.opts.maxHeelLift ? this.opts.maxHeelLift : lift;
+      lift = lift < 0 ? 0 : lift > maxLift ? maxLift : lift;
       const g2 = beta - lift, c = rr * Math.cos(g2);
       ax = tx + ffx * c; ay = ty + rr * Math.sin(g2); az = tz + ffz * c;
     }
@@ -454,5 +475,71 @@ export class IkSolver implements PoseSolver {
       }
     }
     for (let i = 0; i < POSE_FLOATS; i++) out[i] = p[i];
+  }
+}
+
+// ------------------------------------------------------------------------------------------ priming
+
+/**
+ * Why: V8 compiles code that never ran as a deoptimisation point. Without priming, the first heel lift at
+ * its limit, teleport, tracking loss or garbage frame of a session deoptimises solve() mid-session, and
+ * until it is re-optimised (tens to hundreds of ms of background compiling on a busy device) every frame
+ * runs interpreted and allocates. So the first IkSolver of a process runs a ~100-frame script that
+ * visits those paths on a private instance (≈ 10 ms, interpreted), before anything is optimised.
+ * Only type feedback is shared (per function, not per instance); no state is.
+ */
+let primed = false;
+const PRIME_SCENES = 24;
+const PRIME_FRAMES_PER_SCENE = 4;
+
+function primeOnce(): void {
+  if (primed) return;
+  primed = true;
+  const s = new IkSolver(), f = createInputFrame(), out = new Float32Array(POSE_FLOATS);
+  for (let i = 0; i < PRIME_SCENES * PRIME_FRAMES_PER_SCENE; i++) {
+    primeFrame(Math.floor(i / PRIME_FRAMES_PER_SCENE), i % PRIME_FRAMES_PER_SCENE, i, f);
+    s.solve(f, out);
+    if (i % (4 * PRIME_FRAMES_PER_SCENE) === 4 * PRIME_FRAMES_PER_SCENE - 1) s.reset();
+  }
+}
+
+/** Scene `scene`, frame k of it (global frame i): standing, stepping, turning, crouching, tiptoe, garbage … */
+function primeFrame(scene: number, k: number, i: number, f: Float64Array): void {
+  const y = 0.89 * 1.7, c = k / PRIME_FRAMES_PER_SCENE;
+  f[IN_TIME] = i / 10; // 10 Hz: steps start and land within a scene or two
+  f[IN_HEAD_POS] = 0; f[IN_HEAD_POS + 1] = y; f[IN_HEAD_POS + 2] = 0;
+  f[IN_HEAD_QUAT] = 0; f[IN_HEAD_QUAT + 1] = 0; f[IN_HEAD_QUAT + 2] = 0; f[IN_HEAD_QUAT + 3] = 1;
+  f[IN_LEFT_POS] = -0.25; f[IN_LEFT_POS + 1] = 1.1; f[IN_LEFT_POS + 2] = -0.3;
+  f[IN_RIGHT_POS] = 0.25; f[IN_RIGHT_POS + 1] = 1.1; f[IN_RIGHT_POS + 2] = -0.3;
+  for (const q of [IN_LEFT_QUAT, IN_RIGHT_QUAT]) { f[q] = 0.5; f[q + 1] = 0; f[q + 2] = 0; f[q + 3] = 0.866; }
+  f[IN_LEFT_TRACKED] = 1; f[IN_RIGHT_TRACKED] = 1;
+  switch (scene % PRIME_SCENES) {
+    case 1: f[IN_HEAD_POS] = 0.6 * c; break; // walk sideways: steps
+    case 2: f[IN_HEAD_QUAT + 1] = Math.sin(1.5 * c); f[IN_HEAD_QUAT + 3] = Math.cos(1.5 * c); break; // turn round (to 129°)
+    case 3: f[IN_HEAD_POS + 1] = y + 0.3; break; // tiptoe beyond the heel limit
+    case 4: f[IN_HEAD_POS + 1] = y + 1.2; break; // far out of reach of the floor
+    case 5: f[IN_HEAD_POS + 1] = 0.3 * (1 - c); break; // crouch to the floor
+    case 6: f[IN_HEAD_QUAT] = 0.95; f[IN_HEAD_QUAT + 3] = 0.31; break; // upside down
+    case 7: f[IN_LEFT_TRACKED] = 0; f[IN_RIGHT_TRACKED] = k < 2 ? 0 : 1; break; // lost, then found
+    case 8: f[IN_LEFT_POS + 2] = -1.5; f[IN_RIGHT_POS] = 4; break; // out of reach; a glitch
+    case 9: f[IN_LEFT_POS + 1] = 2.1; f[IN_RIGHT_POS + 2] = -0.6; break; // overhead; far forward
+    case 10: f[IN_LEFT_POS] = 0.3; f[IN_RIGHT_POS] = -0.3; f[IN_LEFT_POS + 2] = 0.2; break; // crossed, behind
+    case 11: f[IN_HEAD_POS] = 5; f[IN_HEAD_POS + 2] = -3; break; // teleport
+    case 12: case 18: case 19: f[(7 * k + scene) % 24] = k % 3 === 0 ? NaN : k % 3 === 1 ? Infinity : -1e30; break; // garbage
+    case 13: f[IN_TIME] = k % 2 ? NaN : -1; break; // broken clock
+    case 14: f[IN_TIME] = i + k; break; // 1 s gaps
+    case 15: f[IN_LEFT_QUAT + 3] = 0; f[IN_LEFT_QUAT] = 0; f[IN_RIGHT_TRACKED] = NaN; break; // zero quaternion, NaN flag
+    case 16: f[IN_LEFT_POS] = 0; f[IN_LEFT_POS + 1] = y - 0.14; f[IN_LEFT_POS + 2] = 0; break; // hand on the shoulder
+    case 17: f[IN_HEAD_POS + 2] = -1.2 * c; f[IN_HEAD_POS + 1] = y - 0.5 * c; break; // lunge forward and down
+    // Clamped smoothsteps must also see values strictly between their ends, or V8 speculates integers
+    // (a clamp yields the literals 0 and 1) and deoptimises on the first fraction:
+    case 20: // hands just above the shoulders, close together: partial clavicle lift, partial hands trust
+      f[IN_LEFT_POS] = -0.05; f[IN_LEFT_POS + 1] = 1.5; f[IN_LEFT_POS + 2] = -0.1;
+      f[IN_RIGHT_POS] = 0.05; f[IN_RIGHT_POS + 1] = 1.5; f[IN_RIGHT_POS + 2] = -0.1;
+      break;
+    case 21: // both hands off to the left (≈ 84° from the head's heading): partial hands weight
+      f[IN_LEFT_POS] = -0.5; f[IN_LEFT_POS + 2] = 0.1; f[IN_RIGHT_POS] = -0.5; f[IN_RIGHT_POS + 2] = -0.3;
+      break;
+    default: break; // standing
   }
 }
