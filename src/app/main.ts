@@ -42,6 +42,7 @@ async function main(): Promise<void> {
     mirrorRects: () => app.mirrorRects(),
     crashWorker: () => app.crashWorker(),
     killWorker: () => app.killWorker(),
+    determinismProbe: (url: string, clip: number, frames: number) => import('./determinism-probe.ts').then((m) => m.determinismProbe(url, clip, frames)),
   };
   await app.start();
 }

@@ -3,7 +3,13 @@
 // BroadcastChannel by the demo tab.
 import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
-import { J } from '../../src/engine/skeleton.ts';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { J, POSE_FLOATS } from '../../src/engine/skeleton.ts';
+import { INPUT_FLOATS } from '../../src/engine/types.ts';
+import { readMotionDatabase } from '../../src/engine/motiondb.ts';
+import { createEngine } from '../../src/engine/session.ts';
+import { clipInputFrame } from '../../src/engine/replay.ts';
 import { ErrorLog, frames, joint, launch, openPage, shot, snapshot, VIEWPORT, waitFor, dist } from './helpers.ts';
 
 let browser: Browser, context: BrowserContext, page: Page;
@@ -74,6 +80,20 @@ describe('desktop page', () => {
     expect(dist(joint(a.poses.ik, J.rightHand), joint(b.poses.ik, J.rightHand)) + dist(joint(a.poses.coolmoves, J.hips), joint(b.poses.coolmoves, J.hips))).toBeGreaterThan(0.001);
     await shot(spec, 'spectator');
     await spec.close();
+  });
+
+  it('the engine gives bit-identical poses in Node, on the page and in the Worker', async () => {
+    const frames = 40;
+    const got = await page.evaluate(({ n }) => (window as any).__coolmoves.determinismProbe('motiondb/running.cmdb', 1, n), { n: frames }) as { page: number[][]; worker: number[][] };
+    const db = readMotionDatabase(readFileSync(join(__dirname, '..', '..', 'public', 'motiondb', 'running.cmdb')));
+    const engine = createEngine(db);
+    const input = new Float64Array(INPUT_FLOATS), pose = new Float32Array(POSE_FLOATS);
+    for (let f = 0; f < frames; f++) {
+      clipInputFrame(db, 1, f, input);
+      engine.solve(input, pose);
+      expect(got.page[f], `page, frame ${f}`).toEqual(Array.from(pose));
+      expect(got.worker[f], `worker, frame ${f}`).toEqual(Array.from(pose));
+    }
   });
 
   it('had no console errors', () => {
