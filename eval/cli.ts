@@ -3,7 +3,7 @@
 //   node .build/eval/cli.js [--db NAME|FILE.cmdb]… [--activity NAME] [--quick] [--conditions a,b]
 //                           [--protocols crossTrial,crossSubject] [--json FILE] [--out DIR] [--no-write]
 //                           [--trials DIR] [--params JSON] [--backend NAME] [--motiondb DIR]
-import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
+import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import { tmpdir } from 'node:os';
 import { basename, dirname, join, resolve } from 'node:path';
@@ -12,7 +12,7 @@ import { readMotionDatabase } from '../src/engine/motiondb.ts';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import type { SessionParams } from '../src/engine/session.ts';
 import { CONDITIONS, PROTOCOLS, runEvaluation, type Condition, type EvalDatabase, type ExternalTrials, type ProtocolKey } from './runner.ts';
-import { consoleTable, writeOutputs } from './report.ts';
+import { consoleTable, resultJsonText, writeOutputs } from './report.ts';
 import { segmentFilterFor, type SplitName } from './split.ts';
 
 /** The repository root: the nearest folder above this file with a package.json (works from eval/ and .build/eval/). */
@@ -190,16 +190,16 @@ export function main(argv: readonly string[]): number {
     } else {
       databases = loadDatabases(o);
     }
-    const shown = o.trials ? external.map((x) => x.against) : databases;
-    console.log(`eval: ${shown.map((d) => `${d.name} (${d.db.meta.clips.length} clips, ${d.db.windows} windows)`).join(', ')}; conditions ${o.conditions.join(', ')}${o.quick ? '; --quick' : ''}`);
+    const searched = [...new Set([...databases, ...external.map((x) => x.against)])];
+    console.log(`eval: ${searched.map((d) => `${d.name} (${d.db.meta.clips.length} clips, ${d.db.windows} windows)`).join(', ')}; conditions ${o.conditions.join(', ')}${o.quick ? '; --quick' : ''}`);
     const result = runEvaluation({ databases, external, conditions: o.conditions, protocols, params: o.params, quick: o.quick, segmentFilter: segmentFilterFor(o.split), log: (l) => console.log(l) });
     console.log(consoleTable(result));
     if (o.write) {
       const out = o.out ?? (o.quick || o.trials || o.split !== 'all' ? mkdtempSync(join(tmpdir(), 'coolmoves-eval-')) : join(ROOT, 'docs', 'results'));
-      const files = writeOutputs(result, [...new Set([...databases, ...external.map((x) => x.against)])], out, command, o.json);
+      const files = writeOutputs(result, searched, out, command, o.json);
       console.log(`\nwrote ${files.join(', ')}`);
     } else if (o.json) {
-      writeOutputs(result, databases, mkdtempSync(join(tmpdir(), 'coolmoves-eval-')), command, o.json);
+      writeFileSync(o.json, resultJsonText(result, searched, command));
       console.log(`\nwrote ${o.json}`);
     }
     console.log(`eval: ${((performance.now() - t0) / 1000).toFixed(1)} s`);

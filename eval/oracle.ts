@@ -7,39 +7,27 @@ import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import type { Recording } from './replay.ts';
 
-/** Pose rows (into db.poses) of the windows a keep mask leaves, one per distinct pose (speed copies share it). */
-export function candidateRows(db: MotionDatabase, keep: Uint8Array): Int32Array {
-  const seen = new Set<number>();
+/** The searched poses of a fold: one per distinct pose row (speed copies share it), with its subject's height. */
+export interface Candidates { rows: Int32Array; heights: Float64Array }
+
+/** The pose rows (into db.poses) of the windows a keep mask leaves, and each one's subject height. */
+export function candidateRows(db: MotionDatabase, keep: Uint8Array): Candidates {
+  const height = new Map<number, number>();
   for (let w = 0; w < db.windows; w++) {
     if (!keep[w]) continue;
-    seen.add(db.meta.clips[db.windowClip[w]].poseOffset + db.windowFrame[w]);
+    const clip = db.meta.clips[db.windowClip[w]];
+    height.set(clip.poseOffset + db.windowFrame[w], db.meta.subjects[clip.subject]?.height ?? 1.7);
   }
-  return Int32Array.from([...seen].sort((a, b) => a - b));
-}
-
-/** The subject height of every pose row's clip (for scaling candidates to the user). */
-function rowHeights(db: MotionDatabase, rows: Int32Array): Float64Array {
-  const h = new Float64Array(rows.length);
-  const clips = db.meta.clips;
-  let c = 0;
-  for (let i = 0; i < rows.length; i++) {
-    while (c + 1 < clips.length && rows[i] >= clips[c + 1].poseOffset) c++;
-    // Clips are stored in pose order, but be safe if they are not.
-    if (!(rows[i] >= clips[c].poseOffset && rows[i] < clips[c].poseOffset + clips[c].frames)) {
-      c = clips.findIndex((x) => rows[i] >= x.poseOffset && rows[i] < x.poseOffset + x.frames);
-    }
-    h[i] = db.meta.subjects[clips[c].subject]?.height ?? 1.7;
-  }
-  return h;
+  const rows = Int32Array.from([...height.keys()].sort((a, b) => a - b));
+  return { rows, heights: Float64Array.from(rows, (r) => height.get(r)!) };
 }
 
 /**
  * Writes the oracle's world poses for a recording into `out` (frames × 63). `height` is the held-out
- * subject's; candidates come from `rows` of `db` (candidateRows of the fold's keep mask).
+ * subject's; the candidates are candidateRows() of the fold's keep mask.
  */
-export function oraclePoses(db: MotionDatabase, rows: Int32Array, height: number, rec: Recording, out: Float32Array): void {
+export function oraclePoses(db: MotionDatabase, { rows, heights }: Candidates, height: number, rec: Recording, out: Float32Array): void {
   if (rows.length === 0) throw new Error('oracle: the fold leaves no database pose to choose from');
-  const heights = rowHeights(db, rows);
   const q = new Float64Array(POSE_FLOATS);
   const P = db.poses;
   for (let t = 0; t < rec.frames; t++) {

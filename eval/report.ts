@@ -174,10 +174,15 @@ export function charts(r: EvalResult): Record<string, string> {
   return out;
 }
 
+/** The results JSON as written to disk (Infinity, as in threshold, spelled "Infinity"). */
+export function resultJsonText(r: EvalResult, dbs: readonly EvalDatabase[], command: string): string {
+  return JSON.stringify(resultJson(r, dbs, command), (_k, v) => (v === Infinity ? 'Infinity' : v), 1) + '\n';
+}
+
 /** Writes README.md, results.json and the SVGs into `dir` (and the JSON to `jsonPath` too, if given). */
 export function writeOutputs(r: EvalResult, dbs: readonly EvalDatabase[], dir: string, command: string, jsonPath?: string): string[] {
   mkdirSync(dir, { recursive: true });
-  const json = JSON.stringify(resultJson(r, dbs, command), (_k, v) => (v === Infinity ? 'Infinity' : v), 1) + '\n';
+  const json = resultJsonText(r, dbs, command);
   const files: string[] = [];
   const put = (name: string, text: string) => { const p = join(dir, name); writeFileSync(p, text); files.push(p); };
   put('README.md', markdown(r, dbs, command));
