@@ -196,7 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check", action="store_true", help="compare the committed databases with a fresh build")
     ap.add_argument("--vectors", action="store_true", help="regenerate tests/vectors/ and exit")
     ap.add_argument("--only", nargs="*", help="build only these databases (no index.json is written)")
-    ap.add_argument("--feature-frame", choices=["head", "headYaw"], default="head")
+    ap.add_argument("--feature-frame", choices=["head", "headYaw"], default=BuildConfig.feature_frame)
     ap.add_argument("--stride", type=int, default=BuildConfig.stride_frames)
     ap.add_argument("--pca-dims", type=int, default=BuildConfig.pca_dims)
     a = ap.parse_args(argv)

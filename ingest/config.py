@@ -17,7 +17,9 @@ class BuildConfig:
     # 5 frames = 55.6 ms, the nearest to the paper's 50 ms that keeps basketball (the largest CMU
     # database: ~9,500 frames and three speed factors) under the 4 MiB budget; 4 would be ~4.6 MiB.
     stride_frames: int = 5
-    feature_frame: str = "head"  # or "headYaw"
+    # Hands in the head's yaw frame: the evaluation measured 8.27 against 8.96 cm cross-trial and 11.43
+    # against 11.84 cm cross-subject over "head" (world axes, the paper's choice); docs/evaluation.md.
+    feature_frame: str = "headYaw"  # or "head"
     pca_dims: int = 12
     # Speed factors: ±50% (the paper's range) and the captured speed.
     augmentation: tuple[float, ...] = (0.5, 1.0, 1.5)

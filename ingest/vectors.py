@@ -25,7 +25,7 @@ from .features import live_features
 from .rotations import euler_matrices, matrix_to_quat, yaw_of_quat
 
 VECTORS = Path(__file__).resolve().parent.parent / "tests" / "vectors"
-TINY_CONFIG = BuildConfig(stride_frames=2, pca_dims=4)
+TINY_CONFIG = BuildConfig(stride_frames=2, pca_dims=4, feature_frame="head")  # pinned: the vectors must not drift with the defaults
 TINY_SPEC_ARGS = dict(name="tiny", kind="activity", activity="tiny", style=None, source="fixture",
                       licence="CC0-1.0 (synthetic test fixture)", attribution="CoolMoves XR test fixture")
 

@@ -40,10 +40,11 @@ def test_user_files_build_climb_ladder_and_swimming(tmp_path, tiny_bvh):
 
 def test_headyaw_and_pca_dims_options(tmp_path, tiny_bvh):
     src = make_source(tmp_path / "mocap", {"cmu/bvh/13_33.bvh": tiny_bvh})
-    run(src, tmp_path / "a")
+    run(src, tmp_path / "a", BuildConfig(feature_frame="head"))
     run(src, tmp_path / "b", BuildConfig(feature_frame="headYaw", pca_dims=6, stride_frames=3))
     a = mdb.read((tmp_path / "a" / "climb_ladder.cmdb").read_bytes())
     b = mdb.read((tmp_path / "b" / "climb_ladder.cmdb").read_bytes())
+    assert BuildConfig().feature_frame == "headYaw"  # the shipped default (docs/evaluation.md)
     assert a.meta["featureFrame"] == "head" and a.meta["pcaDims"] == 12
     assert b.meta["featureFrame"] == "headYaw" and b.meta["pcaDims"] == 6 and b.meta["strideFrames"] == 3
     assert b.pca_left.shape == (6, 81)
