@@ -16,8 +16,9 @@ import { ewmaStep, matchWeight, MW_DIST, MW_MIN, MW_SCALE, MW_STEPS, MW_STEP_WEI
 import {
   enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo,
 } from './retarget.ts';
+import { windowHeadHeights, withHeadHeight } from './head-height.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuatAt, type HandWindow } from './features.ts';
-import { solveTwoBone } from './ik/two-bone.ts';
+import { twoBone } from './ik/two-bone.ts';
 
 export interface AccentParams {
   kLeft: number;
@@ -40,11 +41,18 @@ export interface AccentParams {
   fallbackSeconds: number;
   /** Elbows and knees never fold tighter than this (degrees). */
   minHingeDegrees: number;
+  /**
+   * Weight of the head-height feature group (head height / body height, head-height.ts) in the search,
+   * in normalised feature units per body height; 0 leaves it out. Changing it rebuilds the indexes.
+   */
+  heightWeight: number;
+  /** Keep the feet out of the floor (y = 0) by bending the legs, as a planted foot would. */
+  floorContact: boolean;
 }
 
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
   kLeft: 24, kRight: 24, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false,
-  smoothScale: 5, smoothMin: 0.15, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15,
+  smoothScale: 5, smoothMin: 0.15, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true,
 };
 
 /** A frame's profile, in ms, when `profile` is on: featurise, search, align + blend, the rest. */
@@ -61,7 +69,7 @@ export interface AccentuatorOptions {
 
 const MAX_K = 64;
 // Slots of Accentuator.f.
-const F_DT = 0, F_LAST_TIME = 1, F_FALLBACK = 2, F_MIX = 3, F_T0 = 4, F_SLOTS = 5;
+const F_DT = 0, F_LAST_TIME = 1, F_FALLBACK = 2, F_MIX = 3, F_T0 = 4, F_HEAD_Y = 5, F_SLOTS = 6;
 const HAND_POS = 27; // 9 samples × xyz
 /** A head that moves further than this between two frames has teleported: the history is meaningless. */
 const TELEPORT_METRES = 1;
@@ -95,7 +103,15 @@ export class Accentuator implements PoseSolver {
 
   // Per-frame scratch, preallocated.
   private readonly raw = new Float32Array(81);
-  private readonly norm = new Float32Array(81);
+  /** The query: 81 normalised hand features and, last, the weighted head height. */
+  private readonly norm = new Float32Array(82);
+  /** Per window: head height / subject height, for the head-height group. */
+  private readonly headHeights: Float32Array;
+  /** The features the indexes search: the database's, with the head-height group when its weight > 0. */
+  private searchLeft!: MotionDatabase['left'];
+  private searchRight!: MotionDatabase['left'];
+  private searchWeight = NaN;
+  private keep: Uint8Array | null = null;
   private readonly query = new Float32Array(54);
   private readonly rows = [new Int32Array(MAX_K), new Int32Array(MAX_K)];
   private readonly dist = [new Float32Array(MAX_K), new Float32Array(MAX_K)];
@@ -118,6 +134,8 @@ export class Accentuator implements PoseSolver {
    * passing it to the search on every frame allocates nothing, where a double field would be re-boxed.
    */
   private readonly thresholdArg: unknown[] = [Infinity, null];
+  /** twoBone's arguments. */
+  private readonly limbArgs = new Float64Array(9);
   /** The current match's yaw and scale, for rotateYaw. */
   private readonly rot = new Float64Array(2);
   /** cos and sin of the smallest hinge angle allowed. */
@@ -135,6 +153,7 @@ export class Accentuator implements PoseSolver {
     this.relLengths = relativeBoneLengths(db);
     this.subjectHeight = Float64Array.from(db.meta.subjects, (s) => (s.height > 0 ? s.height : this.refHeight));
     this.windowHands = denormalisedHandPositions(db);
+    this.headHeights = windowHeadHeights(db);
     this.backendName = opts.backend;
     this.f[F_LAST_TIME] = NaN;
     this.rebuild(null);
@@ -144,20 +163,30 @@ export class Accentuator implements PoseSolver {
   /** Rebuilds both indexes, keeping only the windows `keep` marks (null: all). */
   rebuild(keep: Uint8Array | null, backend: SearchBackend | undefined = this.backendName): void {
     this.backendName = backend;
-    this.indexL = this.opts.buildIndex(backend, this.db.left, keep);
-    this.indexR = this.opts.buildIndex(backend, this.db.right, keep);
+    this.keep = keep;
+    const w = this.params.heightWeight;
+    if (w !== this.searchWeight) {
+      this.searchWeight = w;
+      this.searchLeft = w > 0 ? withHeadHeight(this.db.left, this.headHeights, w) : this.db.left;
+      this.searchRight = w > 0 ? withHeadHeight(this.db.right, this.headHeights, w) : this.db.right;
+    }
+    this.indexL = this.opts.buildIndex(backend, this.searchLeft, keep);
+    this.indexR = this.opts.buildIndex(backend, this.searchRight, keep);
   }
 
   get backend(): string { return this.indexL.backend; }
 
   setParams(p: Partial<AccentParams>): void {
+    const weightBefore = this.params.heightWeight;
     this.params = { ...this.params, ...p };
+    if (!(this.params.heightWeight >= 0)) this.params.heightWeight = 0;
     this.params.kLeft = clampInt(this.params.kLeft, 1, MAX_K);
     this.params.kRight = clampInt(this.params.kRight, 1, MAX_K);
     this.params.strength = clamp01(this.params.strength);
     this.params.handPull = clamp01(this.params.handPull);
     this.thresholdArg[0] = this.params.threshold > 0 ? this.params.threshold : 0;
     setHingeLimit(this.hingeLimit, (this.params.minHingeDegrees * Math.PI) / 180);
+    if (this.params.heightWeight !== weightBefore) this.rebuild(this.keep);
   }
 
   setBody(body: BodyCalibration): void {
@@ -225,6 +254,8 @@ export class Accentuator implements PoseSolver {
   /** The live window of both hands, at the database's scale: a taller user's hands sweep further. */
   private featurise(input: Float64Array): void {
     const live = this.featuriser.update(input);
+    const hy = input[IN_HEAD_POS + 1];
+    if (hy >= -10 && hy <= 10) this.f[F_HEAD_Y] = hy; // else keep the last sane height
     this.opts.ik.solve(input, this.ikPose);
     const toDb = this.refHeight / this.body.height;
     const l = live.left.positions, r = live.right.positions;
@@ -244,6 +275,7 @@ export class Accentuator implements PoseSolver {
       const raw = this.raw;
       for (let i = 0; i < 81; i++) raw[i] = win.raw[i] * toDb;
       normaliseFeature(raw, hand.offset, hand.scale, this.norm);
+      this.norm[81] = this.params.heightWeight * this.f[F_HEAD_Y] / this.body.height;
       const index = h === 0 ? this.indexL : this.indexR;
       const n = index.query(this.norm, h === 0 ? P.kLeft : P.kRight, this.thresholdArg[0] as number, this.rows[h], this.dist[h]);
       this.matches[h] = n;
@@ -324,6 +356,7 @@ export class Accentuator implements PoseSolver {
       lengths = this.mixedLengths;
     }
     this.pullHands(out, input, lengths);
+    if (this.params.floorContact) this.keepFeetAboveFloor(out, lengths);
     for (let i = 0; i < HINGES.length; i++) limitHingeAngle(out, HINGES[i][0], HINGES[i][1], HINGES[i][2], this.hingeLimit);
   }
 
@@ -354,8 +387,44 @@ export class Accentuator implements PoseSolver {
       const gy = pose[3 * c + 1] + pull * (ty - pose[3 * c + 1]);
       const gz = pose[3 * c + 2] + pull * (tz - pose[3 * c + 2]);
       // The blended elbow is the bend goal: the style of the arm survives the pull.
-      solveTwoBone(pose, a, b, c, gx, gy, gz, pose[3 * b], pose[3 * b + 1], pose[3 * b + 2], lengths[b], lengths[c]);
+      this.limbArgs[0] = gx; this.limbArgs[1] = gy; this.limbArgs[2] = gz;
+      this.solveLimb(pose, a, b, c, lengths);
     }
+  }
+
+  /**
+   * A pose hung from the headset sinks its feet into the floor wherever the matched subject stood taller
+   * than the user's head is high (a crouch matched by a standing pose). Each such leg is re-solved from the
+   * hip to lift the foot's lowest point (ankle or toes) onto the floor, the knee as the bend goal, and the
+   * toes follow the ankle.
+   */
+  private keepFeetAboveFloor(pose: Float32Array, lengths: Float64Array): void {
+    for (let leg = 0; leg < 2; leg++) {
+      const hip = leg === 0 ? J.leftUpperLeg : J.rightUpperLeg;
+      const knee = leg === 0 ? J.leftLowerLeg : J.rightLowerLeg;
+      const foot = leg === 0 ? J.leftFoot : J.rightFoot;
+      const toes = leg === 0 ? J.leftToes : J.rightToes;
+      const low = Math.min(pose[3 * foot + 1], pose[3 * toes + 1]);
+      if (!(low < 0)) continue;
+      const fx = pose[3 * foot], fy = pose[3 * foot + 1] - low, fz = pose[3 * foot + 2];
+      this.limbArgs[0] = fx; this.limbArgs[1] = fy; this.limbArgs[2] = fz;
+      this.solveLimb(pose, hip, knee, foot, lengths);
+      // The toes keep their offset from the ankle wherever the ankle ended up.
+      pose[3 * toes] += pose[3 * foot] - fx;
+      pose[3 * toes + 1] += pose[3 * foot + 1] - (fy + low);
+      pose[3 * toes + 2] += pose[3 * foot + 2] - fz;
+    }
+  }
+
+  /**
+   * Two-bone IK of root → mid → end onto the target the caller left in limbArgs[0…2], bending towards the
+   * current mid joint. Reals travel in the array (ik/two-bone.ts twoBone), so nothing is boxed.
+   */
+  private solveLimb(pose: Float32Array, root: number, mid: number, end: number, lengths: Float64Array): void {
+    const a = this.limbArgs;
+    a[3] = pose[3 * mid] - pose[3 * root]; a[4] = pose[3 * mid + 1] - pose[3 * root + 1]; a[5] = pose[3 * mid + 2] - pose[3 * root + 2];
+    a[6] = lengths[mid]; a[7] = lengths[end];
+    twoBone(pose, root, mid, end, a, 0);
   }
 
   private graftArm(pose: Float32Array, arm: readonly number[]): void {
