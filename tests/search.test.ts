@@ -48,7 +48,7 @@ const EXACT: Array<{ label: string; backend: SearchBackend; options?: SearchOpti
   { label: 'kdtree-js', backend: 'kdtree-js', queries: 25 },
   { label: 'mnemonist-kdtree', backend: 'mnemonist-kdtree', queries: 60 },
   { label: 'flat-kdtree (default: exact)', backend: 'flat-kdtree' },
-  { label: 'flat-kdtree exact, plain PCA', backend: 'flat-kdtree', options: { exact: true, residualBlocks: 0 } },
+  { label: 'flat-kdtree exact, 3 residual blocks, split on any coordinate', backend: 'flat-kdtree', options: { exact: true, residualBlocks: 3, splitDims: 15 } },
   { label: 'flat-kdtree exact, PCA-4, leaf 1', backend: 'flat-kdtree', options: { exact: true, pcaDims: 4, leafSize: 1 } },
   { label: 'flat-kdtree exact, PCA-12, 9 residual blocks, leaf 64', backend: 'flat-kdtree', options: { exact: true, residualBlocks: 9, leafSize: 64 } },
   { label: 'flat-kdtree exact, fresh PCA-20', backend: 'flat-kdtree', options: { exact: true, pcaDims: 20 } },
@@ -247,7 +247,7 @@ describe('allocation', () => {
     const gc = await loadGc();
     expect(gc).not.toBeNull();
     const f = folds[0];
-    const db = subsetFeatures(f.db, (r) => r % 3 === 0).features; // smaller index: 40k queries stay quick
+    const db = subsetFeatures(f.db, (r) => r % 10 === 0).features; // ~370 rows (16 leaves of the default tree): 43k queries stay quick
     const index = buildIndex(backend, db, options);
     const outRows = new Int32Array(10), outDist = new Float32Array(10);
     const q = new Float32Array(DIMS);
