@@ -48,11 +48,13 @@ export interface AccentParams {
   heightWeight: number;
   /** Keep the feet out of the floor (y = 0) by bending the legs, as a planted foot would. */
   floorContact: boolean;
+  /** Smoothing predicts with the matched clips' own motion before it averages (see alignAndBlend). */
+  smoothPredict: boolean;
 }
 
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
   kLeft: 24, kRight: 24, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false,
-  smoothScale: 5, smoothMin: 0.15, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true,
+  smoothScale: 3, smoothMin: 0.3, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, smoothPredict: true,
 };
 
 /** A frame's profile, in ms, when `profile` is on: featurise, search, align + blend, the rest. */
@@ -117,6 +119,11 @@ export class Accentuator implements PoseSolver {
   private readonly dist = [new Float32Array(MAX_K), new Float32Array(MAX_K)];
   private readonly weights = [new Float64Array(MAX_K), new Float64Array(MAX_K)];
   private readonly candidates = [new Float32Array(MAX_K * POSE_FLOATS), new Float32Array(MAX_K * POSE_FLOATS)];
+  /** Per candidate: its pose's motion over the next frame (smoothPredict), aligned like the pose. */
+  private readonly candidateMotion = [new Float32Array(MAX_K * POSE_FLOATS), new Float32Array(MAX_K * POSE_FLOATS)];
+  private readonly ahead = new Float32Array(POSE_FLOATS);
+  /** The blended motion per 90 Hz frame of the last frame's matches. */
+  private readonly motion = new Float32Array(POSE_FLOATS);
   private readonly c = alignmentWeights(9);
   private readonly blended = new Float32Array(POSE_FLOATS);
   private readonly smoothed = new Float32Array(POSE_FLOATS);
@@ -307,7 +314,12 @@ export class Accentuator implements PoseSolver {
         }
         // Each subject's pose is scaled to the user's height by that subject's own height.
         rot[1] = this.body.height / this.subjectHeight[this.db.windowSubject[w]];
-        rotateYaw(this.db.poses, windowPoseRow(this.db, w) * POSE_FLOATS, this.candidates[h], m * POSE_FLOATS, JOINT_COUNT, rot, 0);
+        const row = windowPoseRow(this.db, w);
+        rotateYaw(this.db.poses, row * POSE_FLOATS, this.candidates[h], m * POSE_FLOATS, JOINT_COUNT, rot, 0);
+        if (P.smooth && P.smoothPredict) {
+          this.motionAhead(w, row);
+          rotateYaw(this.ahead, 0, this.candidateMotion[h], m * POSE_FLOATS, JOINT_COUNT, rot, 0);
+        }
       }
     }
     const mw = this.mw;
@@ -315,8 +327,30 @@ export class Accentuator implements PoseSolver {
     blendPoses(this.candidates[0], this.weights[0], nl, this.candidates[1], this.weights[1], nr, this.blended);
     mw[MW_SCALE] = P.smoothScale; mw[MW_MIN] = P.smoothMin; mw[MW_STEPS] = this.f[F_DT] * 90;
     matchWeight(mw);
+    if (P.smooth && P.smoothPredict) {
+      // Predict before correcting: the smoothed pose first moves as the previous frame's matches move
+      // on in their own clips, then is pulled towards this frame's blend. A plain moving average holds
+      // still between frames and so lags a fast motion; this one lags only where the database's motion
+      // and the user's differ.
+      const steps = this.f[F_DT] * 90;
+      if (this.hasSmoothed) for (let i = 0; i < POSE_FLOATS; i++) this.smoothed[i] += this.motion[i] * steps;
+      blendPoses(this.candidateMotion[0], this.weights[0], nl, this.candidateMotion[1], this.weights[1], nr, this.motion);
+    }
     if (!this.hasSmoothed || !P.smooth) { this.smoothed.set(this.blended); this.hasSmoothed = true; }
     else ewmaStep(this.smoothed, this.blended, mw, MW_STEP_WEIGHT);
+  }
+
+  /**
+   * this.ahead = how window w's pose moves over the next 90 Hz frame in its own clip, at the window's
+   * speed factor (a 1.5× window moves 1.5 frames on), in the database's axes.
+   */
+  private motionAhead(w: number, row: number): void {
+    const clip = this.db.meta.clips[this.db.windowClip[w]];
+    const last = clip.poseOffset + clip.frames - 1;
+    const t = Math.min(row + this.db.windowAug[w], last);
+    const r0 = Math.floor(t), r1 = Math.min(r0 + 1, last), a = t - r0;
+    const p = this.db.poses, o0 = r0 * POSE_FLOATS, o1 = r1 * POSE_FLOATS, o = row * POSE_FLOATS;
+    for (let i = 0; i < POSE_FLOATS; i++) this.ahead[i] = p[o0 + i] + a * (p[o1 + i] - p[o0 + i]) - p[o + i];
   }
 
   /** Nothing close in the database: glide over to the IK pose, and back when matches return. */
