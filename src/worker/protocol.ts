@@ -3,6 +3,7 @@
 // so the steady state allocates nothing on either side and never copies a frame.
 import type { BodyCalibration } from '../engine/types.ts';
 
+/** The parameters a user changes live; defaults live with the engine (DEFAULT_ACCENT_PARAMS). */
 export interface EngineParams {
   /** Neighbours per hand (paper: k_l, k_r). */
   kLeft: number;
@@ -38,7 +39,3 @@ export type FromWorker =
   /** `pose` holds POSE_FLOATS joint positions; `input` is the frame's buffer, handed back for reuse. */
   | { type: 'pose'; seq: number; sentAt: number; pose: Float32Array; input: Float64Array; matchWeight: number; engineMs: number }
   | { type: 'error'; id: number | null; code: string; message: string };
-
-export const DEFAULT_PARAMS: EngineParams = {
-  kLeft: 8, kRight: 8, threshold: Infinity, strength: 1, align: true, smooth: true, handPull: 1, backend: '',
-};
