@@ -12,6 +12,7 @@ import {
   IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS,
 } from '../src/engine/types.ts';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
+import { rng } from './helpers/rng.ts';
 
 const dbDir = join(__dirname, '..', 'public', 'motiondb');
 function load(name: string): MotionDatabase {
@@ -30,10 +31,6 @@ function maxDistFromHead(p: Float32Array): number {
     m = Math.max(m, Math.hypot(p[3 * j] - p[3 * J.head], p[3 * j + 1] - p[3 * J.head + 1], p[3 * j + 2] - p[3 * J.head + 2]));
   }
   return m;
-}
-function rng(seed: number) {
-  let s = seed >>> 0;
-  return () => { s = (s * 1664525 + 1013904223) >>> 0; return s / 2 ** 32; };
 }
 
 describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () => {

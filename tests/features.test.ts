@@ -8,6 +8,7 @@ import {
 import {
   createInputFrame, IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME,
 } from '../src/engine/types.ts';
+import { rng } from './helpers/rng.ts';
 
 const FS = 90;
 type V3 = [number, number, number];
@@ -34,10 +35,6 @@ function referenceFeature(p: V3[], fs: number): number[] {
 }
 
 /** A deterministic PRNG so failures reproduce. */
-function rng(seed: number): () => number {
-  let s = seed >>> 0;
-  return () => ((s = (Math.imul(s, 1664525) + 1013904223) >>> 0) / 2 ** 32);
-}
 
 function expectClose(actual: ArrayLike<number>, expected: ArrayLike<number>, tol: number, what = ''): void {
   expect(actual.length, `${what} length`).toBe(expected.length);

@@ -4,17 +4,10 @@ import {
   expBlend, headingOf, qfromAxisAngle, qfromTo, qfromYaw, qmul, qnormalize, qrotate, qrotateXYZ, qslerp,
   v3cross, v3normalize, wrapAngle, yawOfHeading,
 } from '../src/engine/ik/math.ts';
+import { rng } from './helpers/rng.ts';
 
 const DEG = Math.PI / 180;
 
-function rng(seed: number): () => number {
-  return () => {
-    seed = (seed + 0x6d2b79f5) | 0;
-    let t = Math.imul(seed ^ (seed >>> 15), 1 | seed);
-    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 function randomQuat(r: () => number, out = new Float64Array(4)): Float64Array {
   out[0] = r() - 0.5; out[1] = r() - 0.5; out[2] = r() - 0.5; out[3] = r() - 0.5;

@@ -10,19 +10,12 @@ import {
 } from '../src/engine/types.ts';
 import { IkSolver, MAX_JOINT_DISTANCE, standingHeadHeight } from '../src/engine/ik/index.ts';
 import { benchIk, scriptedFrame } from '../bench/ik.ts';
+import { rng } from './helpers/rng.ts';
 
 const DEG = Math.PI / 180;
 const HZ = 90;
 const HEAD_Y = standingHeadHeight(null);
 
-function rng(seed: number): () => number {
-  return () => {
-    seed = (seed + 0x6d2b79f5) | 0;
-    let t = Math.imul(seed ^ (seed >>> 15), 1 | seed);
-    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 const jp = (p: ArrayLike<number>, j: number): number[] => [p[3 * j], p[3 * j + 1], p[3 * j + 2]];
 const sub = (a: number[], b: number[]): number[] => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];

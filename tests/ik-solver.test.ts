@@ -7,18 +7,11 @@ import {
 } from '../src/engine/types.ts';
 import { IkSolver, boneLengthsForBody, standingHeadHeight } from '../src/engine/ik/index.ts';
 import { scriptedFrame } from '../bench/ik.ts';
+import { rng } from './helpers/rng.ts';
 
 const DEG = Math.PI / 180;
 const HZ = 90;
 
-function rng(seed: number): () => number {
-  return () => {
-    seed = (seed + 0x6d2b79f5) | 0;
-    let t = Math.imul(seed ^ (seed >>> 15), 1 | seed);
-    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 /** q = yaw about Y · pitch about X (pitch > 0 looks up). */
 function yawPitch(yaw: number, pitch = 0): number[] {

@@ -1,15 +1,8 @@
 // The analytic two-bone solver (src/engine/ik/two-bone.ts), also used by the accentuation engine and app.
 import { describe, expect, it } from 'vitest';
 import { solveTwoBone, solveTwoBoneDir } from '../src/engine/ik/index.ts';
+import { rng } from './helpers/rng.ts';
 
-function rng(seed: number): () => number {
-  return () => {
-    seed = (seed + 0x6d2b79f5) | 0;
-    let t = Math.imul(seed ^ (seed >>> 15), 1 | seed);
-    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 const ROOT = 0, MID = 1, END = 2;
 function d(p: ArrayLike<number>, i: number, j: number): number {

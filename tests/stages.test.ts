@@ -5,6 +5,7 @@ import { blendPoses, inverseDistanceWeights, JOINT_DRIVER, DISTANCE_EPSILON } fr
 import { ewmaStep as ewmaStepInto, matchWeight as matchWeightInto, MW_STEP_WEIGHT } from '../src/engine/smooth.ts';
 import { enforceBoneLengths, limitHingeAngle, setHingeLimit, translateJointTo } from '../src/engine/retarget.ts';
 import { J, JOINT_COUNT, LEFT_ARM, PARENTS, POSE_FLOATS, RIGHT_ARM } from '../src/engine/skeleton.ts';
+import { rng } from './helpers/rng.ts';
 
 // Number-in, number-out views of the hot-path helpers, which pass reals through arrays.
 const kovarYaw = (q: ArrayLike<number>, qo: number, s: ArrayLike<number>, so: number, n: number, c: ArrayLike<number>, centred: boolean) => {
@@ -17,10 +18,6 @@ const matchWeight = (dist: number, scale: number, min: number, steps: number) =>
   const a = Float64Array.of(dist, scale, min, steps, 0, 0); matchWeightInto(a); return a[MW_STEP_WEIGHT];
 };
 
-function rng(seed: number) {
-  let s = seed >>> 0;
-  return () => { s = (s * 1664525 + 1013904223) >>> 0; return s / 2 ** 32; };
-}
 
 /** Two hands' 9-sample head-relative trajectories: 18 xyz points. */
 function handTrajectory(rand: () => number): Float64Array {

@@ -2,24 +2,13 @@
 // Frames go in and poses come out as transferred buffers that travel back and forth in a small pool,
 // so the steady state allocates nothing on either side and never copies a frame.
 import type { BodyCalibration } from '../engine/types.ts';
+import type { AccentParams } from '../engine/accentuate.ts';
 
-/** The parameters a user changes live; defaults live with the engine (DEFAULT_ACCENT_PARAMS). */
-export interface EngineParams {
-  /** Neighbours per hand (paper: k_l, k_r). */
-  kLeft: number;
-  kRight: number;
-  /** Largest normalised feature distance a match may have (Infinity: none). */
-  threshold: number;
-  /** 0 = the one-to-one IK avatar, 1 = full CoolMoves. */
-  strength: number;
-  /** The paper's ablation switches. */
-  align: boolean;
-  smooth: boolean;
-  /** How far the wrists are pulled onto the tracked hands after blending, 0…1. */
-  handPull: number;
-  /** Search backend name (see engine/search); '' keeps the default. */
-  backend: string;
-}
+/**
+ * The parameters a user changes live: the engine's own (AccentParams, defaults in DEFAULT_ACCENT_PARAMS)
+ * and the search backend's name ('' keeps the default).
+ */
+export type EngineParams = AccentParams & { backend: string };
 
 export type ToWorker =
   | { type: 'load'; id: number; url: string }
