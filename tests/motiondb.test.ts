@@ -242,7 +242,7 @@ describe('readMotionDatabase on a synthetic database', () => {
     }
     times.sort((a, b) => a - b);
     console.log(`read ${(big.length / 1e6).toFixed(2)} MB: best ${times[0].toFixed(2)} ms, median ${times[3].toFixed(2)} ms`);
-    expect(times.every(Number.isFinite)).toBe(true);
+    expect(readMotionDatabase(big).windows).toBe(5760);
   });
 });
 
