@@ -9,16 +9,113 @@
 // - approximate (exact: false): the C rows nearest in the PCA coordinates, then re-ranked on the full features,
 //   like pca-scan but with the tree instead of a scan.
 // Everything a query touches (the projected query, the traversal stack, the heaps) is allocated at build time.
+//
+// Why the traversal is one module-level function over a FlatKdState instead of closures in the builder: V8
+// specialises a closure's code on its captured values only while a single closure of that function exists. The
+// first index built ran ~20% faster than every later one (measured: 46 against 56 µs per query on basketball),
+// and the app always has two (one per hand). Locals loaded once from an object of one fixed shape give every
+// index the same code, and the box and row bounds are written inline so no call sits in the inner loops
+// except the full distance and the heap push.
 import type { HandFeatures } from '../dbtypes.ts';
 import type { KnnIndex, SearchOptions } from './index-types.ts';
-import { KnnHeap, R_BOUND, R_LB } from './heap.ts';
-import { smallWithin, sqDistWithin } from './distance.ts';
-import { buildProjection, projectInto, roundingMargin } from './pca.ts';
-import { buildFlatTree, boxWithin } from './flat-tree.ts';
+import { KnnHeap, R_BOUND, R_IN, R_LB } from './heap.ts';
+import { sqDistWithin } from './distance.ts';
+import { buildProjection, projectInto, roundingMargin, type Projection } from './pca.ts';
+import { buildFlatTree } from './flat-tree.ts';
 import { candidatesOf, checkFeatures, pcaDimsOf, rowMapOf } from './common.ts';
 import { rerank } from './rerank.ts';
 
 export const FLAT_KDTREE_DEFAULTS = { leafSize: 24, residualBlocks: 0, candidates: 32, exact: true, splitDims: 3 };
+
+/** Everything one index's queries read, in one object shape shared by all indexes. */
+class FlatKdState {
+  constructor(
+    readonly B: number,
+    readonly dims: number,
+    /** n × B coordinates, tree order. */
+    readonly pts: Float32Array,
+    /** n × dims full features, tree order. */
+    readonly full: Float32Array,
+    /** Row id of each tree position. */
+    readonly ids: Int32Array,
+    readonly start: Int32Array,
+    readonly end: Int32Array,
+    readonly right: Int32Array,
+    readonly box: Float32Array,
+    /** The query's coordinates. */
+    readonly qp: Float64Array,
+    readonly stackNode: Int32Array,
+    readonly stackLb: Float64Array,
+  ) {}
+}
+
+/**
+ * Depth-first traversal, nearer child first. `exactHeap` non-null: exact mode, rows are pushed there by full
+ * distance and pruned by its R_LB (k-th best + margin). Otherwise rows (tree positions) are pushed into `cand`
+ * by coordinate distance and pruned by its R_BOUND.
+ */
+function traverse(s: FlatKdState, q: Float32Array, exactHeap: KnnHeap | null, cand: KnnHeap): void {
+  const B = s.B, dims = s.dims, pts = s.pts, full = s.full, ids = s.ids, start = s.start, end = s.end;
+  const right = s.right, box = s.box, qp = s.qp, stackNode = s.stackNode, stackLb = s.stackLb;
+  const exact = exactHeap !== null;
+  const reg = exact ? exactHeap.reg : cand.reg, slot = exact ? R_LB : R_BOUND;
+  stackNode[0] = 0; stackLb[0] = 0;
+  let sp = 1;
+  while (sp > 0) {
+    sp--;
+    const node = stackNode[sp];
+    let limit = reg[slot];
+    if (stackLb[sp] > limit) continue; // the bound tightened since this node was pushed
+    const rc = right[node];
+    if (rc >= 0) {
+      // Squared distances from the query to both children's boxes, abandoned past the limit.
+      // Both boxes together, one coordinate at a time, until both exceed the limit.
+      const lc = node + 1;
+      let dl = 0, dr = 0;
+      for (let c = 0, ol = lc * B * 2, or = rc * B * 2; c < B; c++, ol += 2, or += 2) {
+        const v = qp[c];
+        const lo = box[ol], hi = box[ol + 1], ro = box[or], rh = box[or + 1];
+        const d = v < lo ? lo - v : v > hi ? v - hi : 0;
+        const e = v < ro ? ro - v : v > rh ? v - rh : 0;
+        dl += d * d; dr += e * e;
+        if (dl > limit && dr > limit) break;
+      }
+      // Push the farther first so the nearer is searched first.
+      if (dl <= dr) {
+        if (dr <= limit) { stackNode[sp] = rc; stackLb[sp] = dr; sp++; }
+        if (dl <= limit) { stackNode[sp] = lc; stackLb[sp] = dl; sp++; }
+      } else {
+        if (dl <= limit) { stackNode[sp] = lc; stackLb[sp] = dl; sp++; }
+        if (dr <= limit) { stackNode[sp] = rc; stackLb[sp] = dr; sp++; }
+      }
+      continue;
+    }
+    for (let i = start[node], e = end[node]; i < e; i++) {
+      // The first three coordinates (the leading components) decide most rows: no test in between.
+      const o = i * B;
+      let l = 0, c = 0;
+      if (B >= 3) {
+        const a0 = qp[0] - pts[o], a1 = qp[1] - pts[o + 1], a2 = qp[2] - pts[o + 2];
+        l = a0 * a0 + a1 * a1 + a2 * a2;
+        if (l > limit) continue;
+        c = 3;
+      }
+      for (; c < B; c++) {
+        const a = qp[c] - pts[o + c];
+        l += a * a;
+        if (l > limit) break;
+      }
+      if (l > limit) continue;
+      if (exact) {
+        if (sqDistWithin(q, full, i * dims, dims, reg, R_BOUND)) { exactHeap.push(ids[i]); limit = reg[R_LB]; }
+      } else {
+        reg[R_IN] = l;
+        cand.push(i);
+        limit = reg[R_BOUND];
+      }
+    }
+  }
+}
 
 export function buildFlatKdTree(features: HandFeatures, options?: SearchOptions): KnnIndex {
   checkFeatures(features);
@@ -27,11 +124,11 @@ export function buildFlatKdTree(features: HandFeatures, options?: SearchOptions)
   const exact = options?.exact ?? FLAT_KDTREE_DEFAULTS.exact;
   const leafSize = Math.max(1, Math.floor(options?.leafSize ?? FLAT_KDTREE_DEFAULTS.leafSize));
   const C = candidatesOf(options, FLAT_KDTREE_DEFAULTS.candidates);
-  const proj = buildProjection(features, pcaDimsOf(features, options), options?.residualBlocks ?? FLAT_KDTREE_DEFAULTS.residualBlocks);
+  const proj: Projection = buildProjection(features, pcaDimsOf(features, options), options?.residualBlocks ?? FLAT_KDTREE_DEFAULTS.residualBlocks);
   const B = proj.coords;
   const splitDims = Math.max(1, Math.min(B, Math.floor(options?.splitDims ?? FLAT_KDTREE_DEFAULTS.splitDims)));
   const tree = buildFlatTree(proj.points, n, B, leafSize, splitDims);
-  const { perm, start, end, right, box } = tree;
+  const perm = tree.perm;
 
   // Tree-ordered copies: coordinates, full features, and the row id each position stands for.
   const pts = new Float32Array(n * B), full = new Float32Array(n * dims), ids = new Int32Array(n);
@@ -41,65 +138,25 @@ export function buildFlatKdTree(features: HandFeatures, options?: SearchOptions)
     full.set(features.features.subarray(r * dims, (r + 1) * dims), i * dims);
     ids[i] = r;
   }
-
-  const margin = roundingMargin(proj);
-  const qp = new Float64Array(B), scratch = new Float64Array(dims);
-  // Depth-first, nearer child popped first: at most one pending sibling per level.
-  const stackNode = new Int32Array(tree.depth + 2), stackLb = new Float64Array(tree.depth + 2);
-  const pair = new Float64Array(2);
+  // Depth-first, nearer child popped first: at most one pending sibling per level (depth + 1 entries).
+  const state = new FlatKdState(B, dims, pts, full, ids, tree.start, tree.end, tree.right, tree.box,
+    new Float64Array(B), new Int32Array(tree.depth + 2), new Float64Array(tree.depth + 2));
+  const scratch = new Float64Array(dims);
   // The exact heap's R_LB is its k-th best full distance mapped to the lower-bound space (+ margin).
+  const margin = roundingMargin(proj);
   const heap = new KnnHeap(16, margin), cand = new KnnHeap(C, margin);
-
-  /** Push the children of `node` that pass reg[slot], nearer on top. Returns the new stack size. */
-  function pushChildren(node: number, sp: number, reg: Float64Array, slot: number): number {
-    const lc = node + 1, rc = right[node];
-    const inL = boxWithin(qp, box, lc, B, reg, slot, pair, 0), inR = boxWithin(qp, box, rc, B, reg, slot, pair, 1);
-    if (inL && inR) {
-      const leftNearer = pair[0] <= pair[1];
-      stackNode[sp] = leftNearer ? rc : lc; stackLb[sp] = leftNearer ? pair[1] : pair[0]; sp++;
-      stackNode[sp] = leftNearer ? lc : rc; stackLb[sp] = leftNearer ? pair[0] : pair[1]; sp++;
-    } else if (inL) { stackNode[sp] = lc; stackLb[sp] = pair[0]; sp++; }
-    else if (inR) { stackNode[sp] = rc; stackLb[sp] = pair[1]; sp++; }
-    return sp;
-  }
-
-  function queryExact(q: Float32Array): void {
-    const reg = heap.reg;
-    stackNode[0] = 0; stackLb[0] = 0;
-    let sp = 1;
-    while (sp > 0) {
-      sp--;
-      const node = stackNode[sp];
-      if (stackLb[sp] > reg[R_LB]) continue; // the bound tightened since this node was pushed
-      if (right[node] >= 0) { sp = pushChildren(node, sp, reg, R_LB); continue; }
-      for (let i = start[node], e = end[node]; i < e; i++) {
-        if (!smallWithin(qp, pts, i * B, B, reg, R_LB)) continue;
-        if (sqDistWithin(q, full, i * dims, dims, reg, R_BOUND)) heap.push(ids[i]);
-      }
-    }
-  }
-
-  function queryCandidates(q: Float32Array, maxDist: number): void {
-    const reg = cand.reg;
-    cand.startLowerBound(Math.min(Math.max(C, heap.capacity), n), maxDist);
-    stackNode[0] = 0; stackLb[0] = 0;
-    let sp = 1;
-    while (sp > 0) {
-      sp--;
-      const node = stackNode[sp];
-      if (stackLb[sp] > reg[R_BOUND]) continue;
-      if (right[node] >= 0) { sp = pushChildren(node, sp, reg, R_BOUND); continue; }
-      for (let i = start[node], e = end[node]; i < e; i++) if (smallWithin(qp, pts, i * B, B, reg, R_BOUND)) cand.push(i);
-    }
-    rerank(cand, q, full, dims, ids, heap);
-  }
 
   return {
     backend: 'flat-kdtree', rows: n, exact,
     query(q, k, maxDist, outRows, outDist) {
       if (!heap.start(k, n, maxDist)) return 0;
-      projectInto(proj, q, 0, scratch, qp);
-      if (exact) queryExact(q); else queryCandidates(q, maxDist);
+      projectInto(proj, q, 0, scratch, state.qp);
+      if (exact) traverse(state, q, heap, cand);
+      else {
+        cand.startLowerBound(Math.min(Math.max(C, heap.capacity), n), maxDist);
+        traverse(state, q, null, cand);
+        rerank(cand, q, full, dims, ids, heap);
+      }
       return heap.emit(maxDist, rowMap, outRows, outDist);
     },
   };

@@ -82,20 +82,3 @@ function select(points: Float32Array, coords: number, c: number, perm: Int32Arra
     if (j < k) lo = j + 1; else hi = j - 1;
   }
 }
-
-/**
- * Squared distance from q to a node's box (0 inside) into out[at]; false (and out[at] unset) as soon as it
- * exceeds reg[boundSlot]. Doubles go through arrays, not arguments or returns (see heap.ts).
- */
-export function boxWithin(q: Float64Array, box: Float32Array, node: number, coords: number, reg: Float64Array, boundSlot: number, out: Float64Array, at: number): boolean {
-  const bound = reg[boundSlot];
-  let s = 0;
-  for (let c = 0, o = node * coords * 2; c < coords; c++, o += 2) {
-    const v = q[c], lo = box[o], hi = box[o + 1];
-    const d = v < lo ? lo - v : v > hi ? v - hi : 0;
-    s += d * d;
-    if (s > bound) return false;
-  }
-  out[at] = s;
-  return true;
-}
