@@ -151,6 +151,7 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     await pressPanelItem(page, 'calibrate');
     expect((await snapshot(page)).settings.height).toBeCloseTo(1.72, 5);
     await setDevice(page, { head: [0, 1.6, 0] });
+    await frames(page, 2); // the app must have seen the new head height before the press
     await pressPanelItem(page, 'calibrate');
     expect((await snapshot(page)).settings.height).toBeCloseTo(1.7, 5);
     await setDevice(page, { headQ: [0, -0.38, 0, 0.925] }); // look at the panel, for the picture
@@ -213,10 +214,12 @@ describe('immersive-vr session (IWER Quest 3)', () => {
       expect(dist(joint(s.poses.coolmoves, J.rightHand), wristFromRay(GRIP.right, right, ID))).toBeLessThan(0.05);
       hands.push(joint(s.poses.ik, J.leftHand));
     }
-    // The lost arm settles (a relaxed pose) rather than jittering: it moves less than 30 cm in total.
+    // The lost arm settles (a relaxed pose) rather than jittering: its path is hardly longer than the way
+    // from where it was to where it settles (how far it has got depends on the frame rate, so that isn't bound).
     let path = 0;
     for (let i = 1; i < hands.length; i++) path += dist(hands[i], hands[i - 1]);
-    expect(path).toBeLessThan(0.3);
+    expect(path).toBeLessThan(dist(hands[hands.length - 1], hands[0]) + 0.05);
+    expect(path).toBeLessThan(0.6);
     // Tracking comes back: the arm returns to the controller.
     await page.evaluate(() => { (window as any).__iwerDevice.controllers.left.connected = true; });
     const left: Vec3 = [-0.2, 1.4, -0.35];
