@@ -9,7 +9,8 @@ import { Session } from 'node:inspector';
 import { readMotionDatabase } from '../src/engine/motiondb.ts';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import { createEngine } from '../src/engine/session.ts';
-import { STAGES } from '../src/engine/accentuate.ts';
+import { DEFAULT_ACCENT_PARAMS, STAGES } from '../src/engine/accentuate.ts';
+import { windowHeadHeights, withHeadHeight } from '../src/engine/head-height.ts';
 import { POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { DEFAULT_BACKEND, subsetFeatures } from '../src/engine/search/build.ts';
 import { benchSearch } from './search.ts';
@@ -20,7 +21,7 @@ const root = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
 
 interface Args { json: string | null; frames: number; db: string | null; k: number }
 function parseArgs(argv: string[]): Args {
-  const a: Args = { json: null, frames: 10000, db: null, k: 8 };
+  const a: Args = { json: null, frames: 10000, db: null, k: DEFAULT_ACCENT_PARAMS.kLeft };
   for (let i = 0; i < argv.length; i++) {
     const v = argv[i];
     if (v === '--json') a.json = argv[++i];
@@ -52,10 +53,13 @@ function stats(samples: Float64Array): { medianMs: number; p99Ms: number; meanMs
  */
 async function measureAllocation(fn: () => void): Promise<{ gcs: number; heapGrowthBytes: number; sampledBytes: number }> {
   const gc = (globalThis as { gc?: () => void }).gc;
+  // The forced collection comes first and its report is let through before counting starts, so it is
+  // not counted as one of fn's.
+  gc?.();
+  await new Promise((r) => setTimeout(r, 50));
   let gcs = 0;
   const obs = new PerformanceObserver((list) => { gcs += list.getEntries().length; });
   obs.observe({ entryTypes: ['gc'] });
-  gc?.();
   const before = process.memoryUsage().heapUsed;
   fn();
   const after = process.memoryUsage().heapUsed;
@@ -118,6 +122,8 @@ async function benchDatabase(name: string, file: string, args: Args) {
     for (let i = 0; i < batch; i++) { clipReplayFrame(db, clip, b * batch + i, input); engine.solve(input, out); }
     batchMs[b] = (performance.now() - s) / batch;
   }
+  // Steady state: V8 re-optimises the last rarely-taken paths over the first tens of thousands of frames.
+  for (let f = 0; f < 30000; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); }
   const alloc = await measureAllocation(() => {
     for (let f = 0; f < n; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); }
   });
@@ -129,10 +135,13 @@ async function benchDatabase(name: string, file: string, args: Args) {
   for (let w = 0; w < db.windows; w++) if (!keep[w]) queryRows.push(w);
   const maxQ = 400, step = Math.max(1, Math.floor(queryRows.length / maxQ));
   const picked = queryRows.filter((_, i) => i % step === 0).slice(0, maxQ);
-  const dims = db.left.dims;
+  // The features the engine searches: the hand's, with the head-height group when it is on.
+  const w = DEFAULT_ACCENT_PARAMS.heightWeight;
+  const hand = w > 0 ? withHeadHeight(db.left, windowHeadHeights(db), w) : db.left;
+  const dims = hand.dims;
   const queries = new Float32Array(picked.length * dims);
-  picked.forEach((w, i) => queries.set(db.left.features.subarray(w * dims, (w + 1) * dims), i * dims));
-  const { features: searchable } = subsetFeatures(db.left, keep);
+  picked.forEach((row, i) => queries.set(hand.features.subarray(row * dims, (row + 1) * dims), i * dims));
+  const { features: searchable } = subsetFeatures(hand, keep);
   const search = benchSearch(searchable, queries, args.k);
   const def = search.find((r) => r.backend === (engine.backend || DEFAULT_BACKEND)) ?? search[0];
   const brute = search.find((r) => r.backend === 'brute')!;

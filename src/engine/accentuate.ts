@@ -17,7 +17,7 @@ import {
   enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo,
 } from './retarget.ts';
 import { windowHeadHeights, withHeadHeight } from './head-height.ts';
-import { LiveFeaturiser, normaliseFeature, yawOfQuatAt, type HandWindow } from './features.ts';
+import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
 import { twoBone } from './ik/two-bone.ts';
 
 export interface AccentParams {
@@ -107,6 +107,8 @@ export class Accentuator implements PoseSolver {
   private readonly raw = new Float32Array(81);
   /** The query: 81 normalised hand features and, last, the weighted head height. */
   private readonly norm = new Float32Array(82);
+  /** Per window: the database head's yaw at its last frame (headYaw feature frame). */
+  private readonly windowYaw: Float64Array;
   /** Per window: head height / subject height, for the head-height group. */
   private readonly headHeights: Float32Array;
   /** The features the indexes search: the database's, with the head-height group when its weight > 0. */
@@ -161,6 +163,12 @@ export class Accentuator implements PoseSolver {
     this.subjectHeight = Float64Array.from(db.meta.subjects, (s) => (s.height > 0 ? s.height : this.refHeight));
     this.windowHands = denormalisedHandPositions(db);
     this.headHeights = windowHeadHeights(db);
+    this.windowYaw = new Float64Array(db.windows);
+    for (let w = 0; w < db.windows; w++) {
+      const q = windowPoseRow(db, w) * 7 + 3, hd = db.head;
+      const yaw = yawOfQuat(hd[q], hd[q + 1], hd[q + 2], hd[q + 3]);
+      this.windowYaw[w] = Number.isFinite(yaw) ? yaw : 0; // 0 where the head looks straight up or down
+    }
     this.backendName = opts.backend;
     this.f[F_LAST_TIME] = NaN;
     this.rebuild(null);
@@ -309,8 +317,7 @@ export class Accentuator implements PoseSolver {
         if (P.align) kovarYaw(this.query, 0, this.windowHands, w * 54, 18, this.c, P.alignCentred, rot, 0);
         if (yawFrame) {
           // Features live in each head's yaw frame: undo the database head's yaw, apply the user's.
-          yawOfQuatAt(this.db.head, windowPoseRow(this.db, w) * 7 + 3, rot, 1);
-          rot[0] += userYaw - (Number.isFinite(rot[1]) ? rot[1] : 0);
+          rot[0] += userYaw - this.windowYaw[w];
         }
         // Each subject's pose is scaled to the user's height by that subject's own height.
         rot[1] = this.body.height / this.subjectHeight[this.db.windowSubject[w]];

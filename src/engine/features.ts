@@ -89,12 +89,16 @@ export function projectPca(norm: FloatArray, mean: FloatArray, components: Float
  * The result goes through an array because V8 boxes a double returned from a call it did not inline,
  * and this runs every frame.
  */
-export function yawOfQuatAt(q: ArrayLike<number>, at: number, out: Float64Array, outAt: number): void {
+export function yawOfQuatAt(q: Float64Array, at: number, out: Float64Array, outAt: number): void {
+  // Float64Array only: a call site that also saw Float32Arrays would load boxed numbers.
   const x = q[at], y = q[at + 1], z = q[at + 2], w = q[at + 3];
   // −f = third column of the rotation matrix: (2(xz + yw), 2(yz − xw), w² + z² − x² − y²).
   const sx = 2 * (x * z + y * w), sz = w * w + z * z - x * x - y * y;
   const n2 = x * x + y * y + z * z + w * w;
-  out[outAt] = sx * sx + sz * sz > 1e-12 * n2 * n2 ? Math.atan2(sx, sz) : NaN;
+  // Two stores rather than `c ? atan2 : NaN`: NaN is a global object, and merging it with the float
+  // result would box the result on every call.
+  if (sx * sx + sz * sz > 1e-12 * n2 * n2) out[outAt] = Math.atan2(sx, sz);
+  else out[outAt] = Number.NaN;
 }
 
 const yawScratch = new Float64Array(5);
@@ -107,6 +111,13 @@ export function yawOfQuat(x: number, y: number, z: number, w: number): number {
 
 /** Turns interleaved xyz points in place by the inverse of a yaw about +Y (so that heading maps to −Z). */
 export function rotateByInverseYaw(points: FloatArray, yaw: number): void {
+  yawScratch[4] = yaw;
+  rotateByInverseYawAt(points, yawScratch, 4);
+}
+
+/** rotateByInverseYaw with the yaw read from yaws[at] (per-frame code: no double crosses the call). */
+export function rotateByInverseYawAt(points: FloatArray, yaws: Float64Array, at: number): void {
+  const yaw = yaws[at];
   const c = Math.cos(yaw), s = Math.sin(yaw);
   for (let i = 0; i < points.length; i += 3) {
     const x = points[i], z = points[i + 2];
@@ -209,8 +220,10 @@ export class LiveFeaturiser {
   private readonly hands: [Hand, Hand];
   private newest = -1;
   private count = 0;
-  /** The last finite heading, [0], held while the head looks straight up or down. */
-  private readonly lastYaw = new Float64Array(1);
+  /** The interpolation weight handed to lerp3. */
+  private readonly lerpWeight = new Float64Array(1);
+  /** [0]: the last finite heading, held while the head looks straight up or down; [1]: this frame's. */
+  private readonly lastYaw = new Float64Array(2);
 
   constructor(options: LiveFeaturiserOptions = {}) {
     this.sampleRate = options.sampleRate ?? FEATURE_RATE;
@@ -297,12 +310,17 @@ export class LiveFeaturiser {
    * absurd time or head position (the previous frames stay current), or a time that does not advance.
    */
   push(frame: Float64Array): boolean {
+    // Every call comes first, before any real value is live: V8 boxes doubles that live across a call it
+    // did not inline, and a frame must allocate nothing.
+    const headSane = this.saneAt(frame, IN_HEAD_POS);
+    const leftSane = this.saneAt(frame, IN_LEFT_POS), rightSane = this.saneAt(frame, IN_RIGHT_POS);
+    yawOfQuatAt(frame, IN_HEAD_QUAT, this.lastYaw, 1);
     const t = frame[IN_TIME] * this.timeScale;
-    const hx = frame[IN_HEAD_POS], hy = frame[IN_HEAD_POS + 1], hz = frame[IN_HEAD_POS + 2];
-    if (!Number.isFinite(t) || !this.saneAt(frame, IN_HEAD_POS)) {
+    if (!Number.isFinite(t) || !headSane) {
       this.rejectedFrames++;
       return false;
     }
+    const hx = frame[IN_HEAD_POS], hy = frame[IN_HEAD_POS + 1], hz = frame[IN_HEAD_POS + 2];
     if (this.count > 0) {
       const dt = t - this.time[this.newest];
       if (dt > this.maxGap || dt < -this.maxGap) {
@@ -320,16 +338,15 @@ export class LiveFeaturiser {
     if (this.count < this.capacity) this.count++;
     this.time[k] = t;
 
-    yawOfQuatAt(frame, IN_HEAD_QUAT, this.yaw, k);
     // Looking straight up or down, or a broken quaternion: keep the last heading rather than snap to 0.
-    if (Number.isFinite(this.yaw[k])) this.lastYaw[0] = this.yaw[k];
-    else this.yaw[k] = this.lastYaw[0];
+    if (Number.isFinite(this.lastYaw[1])) this.lastYaw[0] = this.lastYaw[1];
+    this.yaw[k] = this.lastYaw[0];
 
     for (let side = 0; side < 2; side++) {
       const h = this.hands[side];
       const px = frame[h.posAt] - hx, py = frame[h.posAt + 1] - hy, pz = frame[h.posAt + 2] - hz;
       let ok = frame[h.trackedAt] !== 0;
-      if (ok && !(this.saneAt(frame, h.posAt) && px * px + py * py + pz * pz <= this.maxHandDist2)) {
+      if (ok && !((side === 0 ? leftSane : rightSane) && px * px + py * py + pz * pz <= this.maxHandDist2)) {
         this.rejectedHandSamples++;
         ok = false;
       }
@@ -372,8 +389,10 @@ export class LiveFeaturiser {
       }
       const a = (newest - j - 1 + cap) % cap;
       const alpha = (t - time[a]) / (time[b] - time[a]);
-      lerp3(L.rel, a, b, alpha, L.pos64, i);
-      lerp3(R.rel, a, b, alpha, R.pos64, i);
+      const wt = this.lerpWeight;
+      wt[0] = alpha;
+      lerp3(L.rel, a, b, wt, L.pos64, i);
+      lerp3(R.rel, a, b, wt, R.pos64, i);
       // A sample is tracked when every frame that contributes to it was tracked. Weights within 1e-6 of
       // 0 count as none, so a 90 Hz input whose frames coincide with the samples up to rounding only
       // depends on the frames it lands on.
@@ -385,7 +404,7 @@ export class LiveFeaturiser {
     // Indexed loops, not for-of: no iterator objects in the per-frame path.
     for (let side = 0; side < 2; side++) {
       const h = this.hands[side];
-      if (this.featureFrame === 'headYaw') rotateByInverseYaw(h.pos64, yaw);
+      if (this.featureFrame === 'headYaw') rotateByInverseYawAt(h.pos64, this.yaw, newest);
       computeFeature(h.pos64, this.sampleRate, h.raw64);
       const o = h.out;
       for (let d = 0; d < h.pos64.length; d++) o.positions[d] = h.pos64[d];
@@ -421,7 +440,9 @@ function copy3(src: Float64Array, frame: number, dst: Float64Array, sample: numb
   dst[3 * sample + 2] = src[3 * frame + 2];
 }
 
-function lerp3(src: Float64Array, a: number, b: number, alpha: number, dst: Float64Array, sample: number): void {
+/** dst sample = src frame a + (b − a) · w[0]; the weight comes in an array so no double is boxed. */
+function lerp3(src: Float64Array, a: number, b: number, w: Float64Array, dst: Float64Array, sample: number): void {
+  const alpha = w[0];
   for (let c = 0; c < 3; c++) {
     const pa = src[3 * a + c];
     dst[3 * sample + c] = pa + (src[3 * b + c] - pa) * alpha;
