@@ -50,7 +50,8 @@ const EXACT: Array<{ label: string; backend: SearchBackend; options?: SearchOpti
   { label: 'flat-kdtree (default: exact)', backend: 'flat-kdtree' },
   { label: 'flat-kdtree exact, 3 residual blocks, split on any coordinate', backend: 'flat-kdtree', options: { exact: true, residualBlocks: 3, splitDims: 15 } },
   { label: 'flat-kdtree exact, PCA-4, leaf 1', backend: 'flat-kdtree', options: { exact: true, pcaDims: 4, leafSize: 1 } },
-  { label: 'flat-kdtree exact, PCA-2 (fewer than 3 coordinates)', backend: 'flat-kdtree', options: { exact: true, pcaDims: 2 } },
+  { label: 'flat-kdtree exact, PCA-2 (fewer than 3 coordinates)', backend: 'flat-kdtree', options: { exact: true, pcaDims: 2, residualBlocks: 0 } },
+  { label: 'flat-kdtree exact, plain PCA (no residual norm)', backend: 'flat-kdtree', options: { exact: true, residualBlocks: 0 } },
   { label: 'flat-kdtree exact, PCA-12, 9 residual blocks, leaf 64', backend: 'flat-kdtree', options: { exact: true, residualBlocks: 9, leafSize: 64 } },
   { label: 'flat-kdtree exact, fresh PCA-20', backend: 'flat-kdtree', options: { exact: true, pcaDims: 20 } },
 ];

@@ -25,7 +25,10 @@ import { buildFlatTree } from './flat-tree.ts';
 import { candidatesOf, checkFeatures, pcaDimsOf, rowMapOf } from './common.ts';
 import { rerank } from './rerank.ts';
 
-export const FLAT_KDTREE_DEFAULTS = { leafSize: 24, residualBlocks: 0, candidates: 32, exact: true, splitDims: 3 };
+// Measured on basketball (docs/search.md): splitting on the 3 leading components halves the work against
+// splitting on any; one residual-norm coordinate leaves the median as it is and cuts the p99 by ~40% (the far
+// queries, whose distance lies mostly outside the PCA subspace, are the ones it prunes); 32-row leaves.
+export const FLAT_KDTREE_DEFAULTS = { leafSize: 32, residualBlocks: 1, candidates: 32, exact: true, splitDims: 3 };
 
 /** Everything one index's queries read, in one object shape shared by all indexes. */
 class FlatKdState {
