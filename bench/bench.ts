@@ -143,7 +143,9 @@ async function benchDatabase(name: string, file: string, args: Args) {
   picked.forEach((row, i) => queries.set(hand.features.subarray(row * dims, (row + 1) * dims), i * dims));
   const { features: searchable } = subsetFeatures(hand, keep);
   const search = benchSearch(searchable, queries, args.k);
-  const def = search.find((r) => r.backend === (engine.backend || DEFAULT_BACKEND)) ?? search[0];
+  // The engine's index is the default backend in its default (exact) mode.
+  const name = engine.backend || DEFAULT_BACKEND;
+  const def = search.find((r) => r.backend === name && r.exact) ?? search.find((r) => r.backend === name) ?? search[0];
   const brute = search.find((r) => r.backend === 'brute')!;
 
   return {
@@ -154,7 +156,7 @@ async function benchDatabase(name: string, file: string, args: Args) {
     stages: Object.fromEntries(STAGES.map((s, i) => [s, stats(stageMs[i])])),
     alloc: { frames: n, gcs: alloc.gcs, heapGrowthBytes: alloc.heapGrowthBytes, bytesPerFrame: alloc.sampledBytes / n },
     search: {
-      backend: def.backend, medianMs: def.medianUs / 1000, p99Ms: def.p99Us / 1000,
+      backend: def.label ?? def.backend, medianMs: def.medianUs / 1000, p99Ms: def.p99Us / 1000,
       bruteMedianMs: brute.medianUs / 1000, speedupVsBrute: def.speedupVsBrute, recall: def.recall,
       queries: picked.length, backends: search,
     },
@@ -186,9 +188,9 @@ async function main() {
   console.log(`${'whole frame'.padEnd(16)} ${largest.frame.medianMs.toFixed(4).padStart(9)} ${largest.frame.p99Ms.toFixed(4).padStart(8)}   (batched mean ${largest.frame.batchedMeanMs.toFixed(4)} ms)`);
   console.log(`${'IK solve'.padEnd(16)} ${(ik.medianUs / 1000).toFixed(4).padStart(9)} ${(ik.p99Us / 1000).toFixed(4).padStart(8)}`);
   console.log('\nsearch backends on', largest.name, `(k = ${args.k}, ${largest.search.queries} held-out queries)`);
-  console.log('backend            build ms  median µs   p99 µs  recall  vs brute');
+  console.log('backend                build ms  median µs   p99 µs  recall  vs brute');
   for (const b of largest.search.backends) {
-    console.log(`${b.backend.padEnd(18)} ${b.buildMs.toFixed(1).padStart(8)} ${b.medianUs.toFixed(1).padStart(10)} ${b.p99Us.toFixed(1).padStart(8)} ${b.recall.toFixed(3).padStart(7)} ${b.speedupVsBrute.toFixed(2).padStart(8)}×`);
+    console.log(`${(b.label ?? b.backend).padEnd(22)} ${b.buildMs.toFixed(1).padStart(8)} ${b.medianUs.toFixed(1).padStart(10)} ${b.p99Us.toFixed(1).padStart(8)} ${b.recall.toFixed(3).padStart(7)} ${b.speedupVsBrute.toFixed(2).padStart(8)}×`);
   }
   const targets = [
     ['frame median ≤ 0.25 ms', largest.frame.medianMs <= 0.25, `${largest.frame.medianMs.toFixed(3)} ms`],
