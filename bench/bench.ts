@@ -144,8 +144,8 @@ async function benchDatabase(name: string, file: string, args: Args) {
   const { features: searchable } = subsetFeatures(hand, keep);
   const search = benchSearch(searchable, queries, args.k);
   // The engine's index is the default backend in its default (exact) mode.
-  const name = engine.backend || DEFAULT_BACKEND;
-  const def = search.find((r) => r.backend === name && r.exact) ?? search.find((r) => r.backend === name) ?? search[0];
+  const defaultName = engine.backend || DEFAULT_BACKEND;
+  const def = search.find((r) => r.backend === defaultName && r.exact) ?? search.find((r) => r.backend === defaultName) ?? search[0];
   const brute = search.find((r) => r.backend === 'brute')!;
 
   return {
