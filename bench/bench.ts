@@ -12,10 +12,10 @@ import { createEngine } from '../src/engine/session.ts';
 import { DEFAULT_ACCENT_PARAMS, STAGES } from '../src/engine/accentuate.ts';
 import { windowHeadHeights, withHeadHeight } from '../src/engine/head-height.ts';
 import { POSE_FLOATS } from '../src/engine/skeleton.ts';
-import { DEFAULT_BACKEND, subsetFeatures } from '../src/engine/search/build.ts';
-import { benchSearch } from './search.ts';
+import { DEFAULT_BACKEND } from '../src/engine/search/build.ts';
+import { benchSearchFolds, leaveOneGroupOut } from './search.ts';
 import { benchIk } from './ik.ts';
-import { pingPongFrame as clipReplayFrame, longestClip } from '../src/engine/replay.ts';
+import { pingPongFrame, longestClip } from '../src/engine/replay.ts';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
 
@@ -92,9 +92,13 @@ async function benchDatabase(name: string, file: string, args: Args) {
   const buildMs = performance.now() - t1;
   const loadMs = readMs + buildMs;
 
-  // The user: the database's longest clip replayed with that clip left out of the search.
+  // The user: the database's longest clip replayed with that clip left out of the search; a single-clip
+  // database replays the second half of its clip with that half left out.
   const clip = longestClip(db);
-  engine.excludeClip(clip);
+  const clipFrames = db.meta.clips[clip].frames;
+  const from = db.meta.clips.length < 2 ? Math.floor(clipFrames / 2) : 0;
+  engine.excludeClip(clip, from, clipFrames);
+  const clipReplayFrame = (d: MotionDatabase, c: number, step: number, o: Float64Array) => pingPongFrame(d, c, step, o, from, clipFrames);
   engine.setBody({ height: db.meta.subjects[db.meta.clips[clip].subject]?.height ?? 1.7, armSpan: 0 });
   const input = new Float64Array(24);
   const out = new Float32Array(POSE_FLOATS);
@@ -128,21 +132,25 @@ async function benchDatabase(name: string, file: string, args: Args) {
     for (let f = 0; f < n; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); }
   });
 
-  // Search backends side by side on this database's real queries: the held-out clip's own windows.
-  const keep = new Uint8Array(db.windows);
-  for (let w = 0; w < db.windows; w++) keep[w] = db.windowClip[w] === clip ? 0 : 1;
-  const queryRows: number[] = [];
-  for (let w = 0; w < db.windows; w++) if (!keep[w]) queryRows.push(w);
-  const maxQ = 400, step = Math.max(1, Math.floor(queryRows.length / maxQ));
-  const picked = queryRows.filter((_, i) => i % step === 0).slice(0, maxQ);
-  // The features the engine searches: the hand's, with the head-height group when it is on.
-  const w = DEFAULT_ACCENT_PARAMS.heightWeight;
-  const hand = w > 0 ? withHeadHeight(db.left, windowHeadHeights(db), w) : db.left;
-  const dims = hand.dims;
-  const queries = new Float32Array(picked.length * dims);
-  picked.forEach((row, i) => queries.set(hand.features.subarray(row * dims, (row + 1) * dims), i * dims));
-  const { features: searchable } = subsetFeatures(hand, keep);
-  const search = benchSearch(searchable, queries, args.k);
+  // Search backends side by side on this database's real queries, both hands, pooled over folds that
+  // hold out one clip each (a query never finds its own windows); a single-clip database is split in
+  // halves. An index then holds nearly the whole database, as the app's does.
+  const heights = windowHeadHeights(db);
+  const weight = DEFAULT_ACCENT_PARAMS.heightWeight;
+  const group = new Int32Array(db.windows);
+  const single = db.meta.clips.length < 2;
+  for (let w = 0; w < db.windows; w++) {
+    group[w] = single ? (db.windowFrame[w] * 2 >= db.meta.clips[db.windowClip[w]].frames ? 1 : 0) : db.windowClip[w];
+  }
+  const groups = [...new Set(group)].sort((a, b) => a - b);
+  const maxQ = 300, step = Math.max(1, Math.floor(db.windows / maxQ));
+  const folds = [db.left, db.right].flatMap((h) => {
+    // The features the engine searches: the hand's, with the head-height group when it is on.
+    const hand = weight > 0 ? withHeadHeight(h, heights, weight) : h;
+    return leaveOneGroupOut(hand, group, groups, (row) => row % step === 0);
+  });
+  const search = benchSearchFolds(folds, args.k);
+  const queryCount = folds.reduce((n, f) => n + f.queries.length / f.features.dims, 0);
   // The engine's index is the default backend in its default (exact) mode.
   const defaultName = engine.backend || DEFAULT_BACKEND;
   const def = search.find((r) => r.backend === defaultName && r.exact) ?? search.find((r) => r.backend === defaultName) ?? search[0];
@@ -158,7 +166,7 @@ async function benchDatabase(name: string, file: string, args: Args) {
     search: {
       backend: def.label ?? def.backend, medianMs: def.medianUs / 1000, p99Ms: def.p99Us / 1000,
       bruteMedianMs: brute.medianUs / 1000, speedupVsBrute: def.speedupVsBrute, recall: def.recall,
-      queries: picked.length, backends: search,
+      queries: queryCount, folds: folds.length, backends: search,
     },
   };
 }
@@ -187,7 +195,7 @@ async function main() {
   for (const [s, v] of Object.entries(largest.stages)) console.log(`${s.padEnd(16)} ${v.medianMs.toFixed(4).padStart(9)} ${v.p99Ms.toFixed(4).padStart(8)}`);
   console.log(`${'whole frame'.padEnd(16)} ${largest.frame.medianMs.toFixed(4).padStart(9)} ${largest.frame.p99Ms.toFixed(4).padStart(8)}   (batched mean ${largest.frame.batchedMeanMs.toFixed(4)} ms)`);
   console.log(`${'IK solve'.padEnd(16)} ${(ik.medianUs / 1000).toFixed(4).padStart(9)} ${(ik.p99Us / 1000).toFixed(4).padStart(8)}`);
-  console.log('\nsearch backends on', largest.name, `(k = ${args.k}, ${largest.search.queries} held-out queries)`);
+  console.log('\nsearch backends on', largest.name, `(k = ${args.k}, both hands, ${largest.search.queries} queries over ${largest.search.folds} leave-one-clip-out folds)`);
   console.log('backend                build ms  median µs   p99 µs  recall  vs brute');
   for (const b of largest.search.backends) {
     console.log(`${(b.label ?? b.backend).padEnd(22)} ${b.buildMs.toFixed(1).padStart(8)} ${b.medianUs.toFixed(1).padStart(10)} ${b.p99Us.toFixed(1).padStart(8)} ${b.recall.toFixed(3).padStart(7)} ${b.speedupVsBrute.toFixed(2).padStart(8)}×`);

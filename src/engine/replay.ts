@@ -34,14 +34,14 @@ export function clipWorldPose(db: MotionDatabase, clip: number, frame: number, o
 }
 
 /**
- * Endless replay for benchmarks and demos: step n plays the clip forwards, then backwards, and so on, so
- * there is never a jump. Time keeps rising at the database's rate.
+ * Endless replay for benchmarks and demos: step n plays frames [from, to) of the clip forwards, then
+ * backwards, and so on, so there is never a jump. Time keeps rising at the database's rate.
  */
-export function pingPongFrame(db: MotionDatabase, clip: number, step: number, out: Float64Array): void {
-  const frames = db.meta.clips[clip].frames;
+export function pingPongFrame(db: MotionDatabase, clip: number, step: number, out: Float64Array, from = 0, to = db.meta.clips[clip].frames): void {
+  const frames = Math.max(1, to - from);
   const period = Math.max(1, 2 * (frames - 1));
   const k = step % period;
-  const frame = k < frames ? k : period - k;
+  const frame = from + (k < frames ? k : period - k);
   clipInputFrame(db, clip, frame, out);
   out[IN_TIME] = step / db.meta.sampleRate;
 }
