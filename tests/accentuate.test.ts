@@ -7,7 +7,8 @@ import { readMotionDatabase } from '../src/engine/motiondb.ts';
 import { createEngine } from '../src/engine/session.ts';
 import { clipInputFrame, clipWorldPose } from '../src/engine/replay.ts';
 import { IkSolver } from '../src/engine/ik/index.ts';
-import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { J, JOINT_COUNT, PARENTS, POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { relativeBoneLengths } from '../src/engine/retarget.ts';
 import {
   IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS,
 } from '../src/engine/types.ts';
@@ -124,6 +125,31 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(dropped).toBeGreaterThan(0);
     engine.excludeClip(null);
     expect(engine.kept).toBeNull();
+  });
+
+  it('a held-out subject lends the engine neither windows nor body proportions', () => {
+    const db = load('basketball');
+    const engine = createEngine(db);
+    // Keep subject 1's windows only (102): the bones must then have subject 1's proportions.
+    const keep = new Uint8Array(db.windows);
+    for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === 1 ? 1 : 0;
+    engine.keepWindows(keep);
+    const height = 1.6;
+    engine.setBody({ height, armSpan: 0 });
+    const clips = db.meta.clips.flatMap((c, i) => (c.subject === 1 ? [i] : []));
+    const want = relativeBoneLengths(db, clips);
+    const all = relativeBoneLengths(db);
+    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS);
+    const subject0 = db.meta.clips.findIndex((c) => c.subject === 0);
+    for (let f = 0; f < 60; f++) { clipInputFrame(db, subject0, f, input); engine.solve(input, out); }
+    let differs = false;
+    for (const j of [J.spine, J.chest, J.neck, J.leftUpperLeg, J.leftLowerLeg, J.rightFoot]) {
+      const p = PARENTS[j];
+      const len = Math.hypot(out[3 * j] - out[3 * p], out[3 * j + 1] - out[3 * p + 1], out[3 * j + 2] - out[3 * p + 2]);
+      expect(len, `bone ${j}`).toBeCloseTo(want[j] * height, 4);
+      if (Math.abs(want[j] - all[j]) * height > 1e-3) differs = true;
+    }
+    expect(differs).toBe(true); // the two subjects' proportions really differ, so the check means something
   });
 
   it('is deterministic: two engines fed the same frames give bit-identical poses', () => {

@@ -14,7 +14,7 @@ import { alignmentWeights, kovarYaw, rotateYaw } from './align.ts';
 import { blendPoses, inverseDistanceWeights } from './blend.ts';
 import { ewmaStep, matchWeight, MW_DIST, MW_MIN, MW_SCALE, MW_STEPS, MW_STEP_WEIGHT, MW_WEIGHT } from './smooth.ts';
 import {
-  enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo,
+  clipsKept, enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo,
 } from './retarget.ts';
 import { windowHeadHeights, withHeadHeight } from './head-height.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
@@ -94,8 +94,9 @@ export class Accentuator implements PoseSolver {
   private indexR!: KnnIndex;
   private readonly featuriser: LiveFeaturiser;
   private body: BodyCalibration = { ...DEFAULT_BODY };
-  private readonly refHeight: number;
-  private readonly relLengths: Float64Array;
+  /** Height and proportions learnt from the searchable clips only: a held-out trial teaches nothing. */
+  private refHeight: number;
+  private relLengths: Float64Array;
   private readonly lengths = new Float64Array(JOINT_COUNT);
   private readonly mixedLengths = new Float64Array(JOINT_COUNT);
   /** Each subject's standing height (m), falling back to the database's reference height. */
@@ -178,6 +179,10 @@ export class Accentuator implements PoseSolver {
   /** Rebuilds both indexes, keeping only the windows `keep` marks (null: all). */
   rebuild(keep: Uint8Array | null, backend: SearchBackend | undefined = this.backendName): void {
     this.backendName = backend;
+    const clips = clipsKept(this.db, keep);
+    this.refHeight = referenceHeight(this.db, clips);
+    this.relLengths = relativeBoneLengths(this.db, clips);
+    if (this.keep !== keep) this.setBody(this.body);
     this.keep = keep;
     const w = this.params.heightWeight;
     if (w !== this.searchWeight) {

@@ -3,15 +3,30 @@
 import { JOINT_COUNT, PARENTS, POSE_FLOATS, J } from './skeleton.ts';
 import type { MotionDatabase } from './dbtypes.ts';
 
+/** The clips with the given indices (all when null): what the engine may learn proportions from. */
+function selectedClips(db: MotionDatabase, clips: ArrayLike<number> | null) {
+  return clips === null ? db.meta.clips : Array.from(clips, (c) => db.meta.clips[c]);
+}
+
+/** Indices of the clips that have at least one window `keep` marks (all clips when keep is null). */
+export function clipsKept(db: MotionDatabase, keep: Uint8Array | null): Int32Array | null {
+  if (keep === null) return null;
+  const has = new Uint8Array(db.meta.clips.length);
+  for (let w = 0; w < db.windows; w++) if (keep[w]) has[db.windowClip[w]] = 1;
+  const out: number[] = [];
+  has.forEach((v, c) => { if (v) out.push(c); });
+  return Int32Array.from(out);
+}
+
 /**
  * Bone lengths as fractions of standing height (parent → joint, 0 for the root), averaged over every
- * frame of every subject in the database, each subject divided by its own measured height. Computed once
- * at load; multiplied by the user's height it gives the user's skeleton in the database's proportions.
+ * frame of every subject in the database (or of the given clips), each subject divided by its own measured
+ * height. Multiplied by the user's height it gives the user's skeleton in the database's proportions.
  */
-export function relativeBoneLengths(db: MotionDatabase): Float64Array {
+export function relativeBoneLengths(db: MotionDatabase, clips: ArrayLike<number> | null = null): Float64Array {
   const sum = new Float64Array(JOINT_COUNT);
   let frames = 0;
-  for (const clip of db.meta.clips) {
+  for (const clip of selectedClips(db, clips)) {
     const h = db.meta.subjects[clip.subject]?.height;
     if (!(h > 0)) continue;
     for (let f = clip.poseOffset; f < clip.poseOffset + clip.frames; f++) {
@@ -31,9 +46,9 @@ export function relativeBoneLengths(db: MotionDatabase): Float64Array {
 }
 
 /** The database's reference height: the frame-weighted mean of its subjects' heights. */
-export function referenceHeight(db: MotionDatabase): number {
+export function referenceHeight(db: MotionDatabase, clips: ArrayLike<number> | null = null): number {
   let sum = 0, n = 0;
-  for (const clip of db.meta.clips) {
+  for (const clip of selectedClips(db, clips)) {
     const h = db.meta.subjects[clip.subject]?.height;
     if (h > 0) { sum += h * clip.frames; n += clip.frames; }
   }
