@@ -152,6 +152,50 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(differs).toBe(true); // the two subjects' proportions really differ, so the check means something
   });
 
+  it('keeps the feet out of the floor when a lower head pulls the matched pose down, bones unchanged', () => {
+    const db = load('basketball');
+    const lowest = (p: Float32Array) => Math.min(p[3 * J.leftFoot + 1], p[3 * J.leftToes + 1], p[3 * J.rightFoot + 1], p[3 * J.rightToes + 1]);
+    const run = (floorContact: boolean) => {
+      const engine = createEngine(db, { params: { floorContact } });
+      engine.excludeClip(0);
+      const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS);
+      let min = Infinity;
+      for (let f = 0; f < 300; f++) {
+        clipInputFrame(db, 0, f, input);
+        // A user 25 cm lower than the capture (a crouch the database never saw at this height).
+        input[IN_HEAD_POS + 1] -= 0.25; input[IN_LEFT_POS + 1] -= 0.25; input[IN_RIGHT_POS + 1] -= 0.25;
+        engine.solve(input, out);
+        min = Math.min(min, lowest(out));
+        for (let j = 1; j < JOINT_COUNT; j++) expect(Number.isFinite(out[3 * j])).toBe(true);
+      }
+      return min;
+    };
+    expect(run(false)).toBeLessThan(-0.05);
+    expect(run(true)).toBeGreaterThan(-1e-4);
+  });
+
+  it('predictive smoothing follows a held-out run more closely than the plain moving average', () => {
+    const db = load('running');
+    const err = (smoothPredict: boolean) => {
+      const engine = createEngine(db, { params: { smoothPredict } });
+      let sum = 0, n = 0;
+      const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), truth = new Float32Array(POSE_FLOATS);
+      for (const clip of [1, 3, 5]) {
+        engine.excludeClip(clip);
+        engine.setBody({ height: db.meta.subjects[db.meta.clips[clip].subject].height, armSpan: 0 });
+        for (let f = 0; f < db.meta.clips[clip].frames; f++) {
+          clipInputFrame(db, clip, f, input);
+          engine.solve(input, out);
+          clipWorldPose(db, clip, f, truth);
+          sum += meanJointError(out, truth); n++;
+        }
+      }
+      return sum / n;
+    };
+    const plain = err(false), predictive = err(true);
+    expect(predictive).toBeLessThan(plain);
+  });
+
   it('is deterministic: two engines fed the same frames give bit-identical poses', () => {
     const db = load('running');
     const a = createEngine(db), b = createEngine(db);
