@@ -6,13 +6,15 @@ import { KnnHeap, R_BOUND } from './heap.ts';
 import { sqDist, sqDistWithin } from './distance.ts';
 import { checkFeatures, rowMapOf } from './common.ts';
 
-export function buildBrute(features: HandFeatures, options?: SearchOptions): KnnIndex {
+/** What both scans share: the rows, their original ids, and a result heap with its registers. */
+function scanState(features: HandFeatures, options: SearchOptions | undefined) {
   checkFeatures(features);
-  const { n, dims } = features;
-  const data = features.features;
-  const rowMap = rowMapOf(features, options);
   const heap = new KnnHeap(16);
-  const reg = heap.reg;
+  return { n: features.n, dims: features.dims, data: features.features, rowMap: rowMapOf(features, options), heap, reg: heap.reg };
+}
+
+export function buildBrute(features: HandFeatures, options?: SearchOptions): KnnIndex {
+  const { n, dims, data, rowMap, heap, reg } = scanState(features, options);
   return {
     backend: 'brute', rows: n, exact: true,
     query(q, k, maxDist, outRows, outDist) {
@@ -27,12 +29,7 @@ export function buildBrute(features: HandFeatures, options?: SearchOptions): Knn
 }
 
 export function buildBruteAbandon(features: HandFeatures, options?: SearchOptions): KnnIndex {
-  checkFeatures(features);
-  const { n, dims } = features;
-  const data = features.features;
-  const rowMap = rowMapOf(features, options);
-  const heap = new KnnHeap(16);
-  const reg = heap.reg;
+  const { n, dims, data, rowMap, heap, reg } = scanState(features, options);
   return {
     backend: 'brute-abandon', rows: n, exact: true,
     query(q, k, maxDist, outRows, outDist) {
