@@ -196,6 +196,17 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(predictive).toBeLessThan(plain);
   });
 
+  it('parameters given at construction are clamped like live ones (k within the scratch arrays)', () => {
+    const db = load('boxing');
+    const engine = createEngine(db, { params: { kLeft: 500, kRight: 0, strength: 7 } });
+    expect(engine.accentuator.params.kLeft).toBe(64);
+    expect(engine.accentuator.params.kRight).toBe(1);
+    expect(engine.accentuator.params.strength).toBe(1);
+    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS);
+    for (let f = 0; f < 30; f++) { clipInputFrame(db, 0, f, input); engine.solve(input, out); }
+    expect(out.every(Number.isFinite)).toBe(true);
+  });
+
   it('is deterministic: two engines fed the same frames give bit-identical poses', () => {
     const db = load('running');
     const a = createEngine(db), b = createEngine(db);

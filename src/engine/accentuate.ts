@@ -95,8 +95,8 @@ export class Accentuator implements PoseSolver {
   private readonly featuriser: LiveFeaturiser;
   private body: BodyCalibration = { ...DEFAULT_BODY };
   /** Height and proportions learnt from the searchable clips only: a held-out trial teaches nothing. */
-  private refHeight: number;
-  private relLengths: Float64Array;
+  private refHeight!: number;
+  private relLengths!: Float64Array;
   private readonly lengths = new Float64Array(JOINT_COUNT);
   private readonly mixedLengths = new Float64Array(JOINT_COUNT);
   /** Each subject's standing height (m), falling back to the database's reference height. */
@@ -156,11 +156,9 @@ export class Accentuator implements PoseSolver {
     this.db = db;
     this.opts = opts;
     this.params = { ...DEFAULT_ACCENT_PARAMS, ...opts.params };
-    this.thresholdArg[0] = this.params.threshold;
-    setHingeLimit(this.hingeLimit, (this.params.minHingeDegrees * Math.PI) / 180);
+    this.normaliseParams();
     this.featuriser = new LiveFeaturiser({ sampleRate: db.meta.sampleRate, windowSize: db.meta.windowSize, featureFrame: db.meta.featureFrame });
-    this.refHeight = referenceHeight(db);
-    this.relLengths = relativeBoneLengths(db);
+    this.refHeight = referenceHeight(db); // for subjects without a height; rebuild() learns the rest
     this.subjectHeight = Float64Array.from(db.meta.subjects, (s) => (s.height > 0 ? s.height : this.refHeight));
     this.windowHands = denormalisedHandPositions(db);
     this.headHeights = windowHeadHeights(db);
@@ -179,10 +177,8 @@ export class Accentuator implements PoseSolver {
   /** Rebuilds both indexes, keeping only the windows `keep` marks (null: all). */
   rebuild(keep: Uint8Array | null, backend: SearchBackend | undefined = this.backendName): void {
     this.backendName = backend;
-    const clips = clipsKept(this.db, keep);
-    this.refHeight = referenceHeight(this.db, clips);
-    this.relLengths = relativeBoneLengths(this.db, clips);
-    if (this.keep !== keep) this.setBody(this.body);
+    // Always, not only for a new mask: a caller may have changed the same array in place.
+    this.learnProportions(keep);
     this.keep = keep;
     const w = this.params.heightWeight;
     if (w !== this.searchWeight) {
@@ -194,25 +190,43 @@ export class Accentuator implements PoseSolver {
     this.indexR = this.opts.buildIndex(backend, this.searchRight, keep);
   }
 
+  /** Height and bone proportions from the clips that `keep` leaves searchable, and the bones rescaled. */
+  private learnProportions(keep: Uint8Array | null): void {
+    const clips = clipsKept(this.db, keep);
+    this.refHeight = referenceHeight(this.db, clips);
+    this.relLengths = relativeBoneLengths(this.db, clips);
+    this.scaleBones();
+  }
+
+  private scaleBones(): void {
+    for (let j = 0; j < JOINT_COUNT; j++) this.lengths[j] = this.relLengths[j] * this.body.height;
+  }
+
   get backend(): string { return this.indexL.backend; }
 
   setParams(p: Partial<AccentParams>): void {
     const weightBefore = this.params.heightWeight;
     this.params = { ...this.params, ...p };
-    if (!(this.params.heightWeight >= 0)) this.params.heightWeight = 0;
-    this.params.kLeft = clampInt(this.params.kLeft, 1, MAX_K);
-    this.params.kRight = clampInt(this.params.kRight, 1, MAX_K);
-    this.params.strength = clamp01(this.params.strength);
-    this.params.handPull = clamp01(this.params.handPull);
-    this.thresholdArg[0] = this.params.threshold > 0 ? this.params.threshold : 0;
-    setHingeLimit(this.hingeLimit, (this.params.minHingeDegrees * Math.PI) / 180);
+    this.normaliseParams();
     if (this.params.heightWeight !== weightBefore) this.rebuild(this.keep);
+  }
+
+  /** Clamps the parameters into range (k within the scratch arrays) and derives what the frame reads. */
+  private normaliseParams(): void {
+    const P = this.params;
+    if (!(P.heightWeight >= 0)) P.heightWeight = 0;
+    P.kLeft = clampInt(P.kLeft, 1, MAX_K);
+    P.kRight = clampInt(P.kRight, 1, MAX_K);
+    P.strength = clamp01(P.strength);
+    P.handPull = clamp01(P.handPull);
+    this.thresholdArg[0] = P.threshold > 0 ? P.threshold : 0;
+    setHingeLimit(this.hingeLimit, (P.minHingeDegrees * Math.PI) / 180);
   }
 
   setBody(body: BodyCalibration): void {
     const h = Number.isFinite(body.height) && body.height > 0.5 && body.height < 2.6 ? body.height : DEFAULT_BODY.height;
     this.body = { height: h, armSpan: body.armSpan };
-    for (let j = 0; j < JOINT_COUNT; j++) this.lengths[j] = this.relLengths[j] * h;
+    this.scaleBones();
     this.opts.ik.setBody(this.body);
   }
 

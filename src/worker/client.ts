@@ -130,7 +130,7 @@ export class EngineClient {
   }
 
   /** Replaces the Worker now (also used when it crashes or stalls). */
-  restart(reason = 'restart requested'): void {
+  restart(): void {
     this.worker?.terminate();
     this.worker = null;
     this.inFlight = 0;
@@ -144,7 +144,6 @@ export class EngineClient {
     if (pending.length) for (const [id, p] of pending) this.send({ type: 'load', id, url: p.url });
     else if (this.url) { this.setStatus({ state: 'loading' }); this.load(this.url).catch(() => { /* reported via status */ }); }
     this.emit('status');
-    void reason;
   }
 
   terminate(): void { this.worker?.terminate(); this.worker = null; this.setStatus({ state: 'idle' }); }
@@ -164,7 +163,7 @@ export class EngineClient {
       if (this.worker !== w) return;
       e.preventDefault?.();
       this.fail('worker-crashed', `engine worker crashed: ${e.message || 'unknown error'}`);
-      this.restart('crash');
+      this.restart();
     };
     w.onmessageerror = () => { if (this.worker === w) this.fail('bad-message', 'engine worker sent an unreadable message'); };
   }
@@ -223,7 +222,7 @@ export class EngineClient {
   private checkStall(now: number): void {
     if (this.inFlight > 0 && this.oldestUnansweredAt > 0 && now - this.oldestUnansweredAt > this.stallMs) {
       this.fail('worker-stalled', `engine worker did not answer for ${Math.round(now - this.oldestUnansweredAt)} ms`);
-      this.restart('stall');
+      this.restart();
     }
   }
 
