@@ -3,7 +3,7 @@
 // yaw that best fits the truth's 21 joints (closed form) and hung at the true head. It knows the answer, so
 // it shows how far any method that outputs a single database pose per frame could get with this fold's
 // database — a floor for the nearest-neighbour part of CoolMoves (a blend can land below it, rarely by much).
-import type { MotionDatabase } from '../src/engine/dbtypes.ts';
+import { windowPoseRow, type MotionDatabase } from '../src/engine/dbtypes.ts';
 import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import type { Recording } from './replay.ts';
 
@@ -15,8 +15,7 @@ export function candidateRows(db: MotionDatabase, keep: Uint8Array): Candidates 
   const height = new Map<number, number>();
   for (let w = 0; w < db.windows; w++) {
     if (!keep[w]) continue;
-    const clip = db.meta.clips[db.windowClip[w]];
-    height.set(clip.poseOffset + db.windowFrame[w], db.meta.subjects[clip.subject]?.height ?? 1.7);
+    height.set(windowPoseRow(db, w), db.meta.subjects[db.windowSubject[w]]?.height ?? 1.7);
   }
   const rows = Int32Array.from([...height.keys()].sort((a, b) => a - b));
   return { rows, heights: Float64Array.from(rows, (r) => height.get(r)!) };

@@ -55,6 +55,9 @@ class DbSpec:
     attribution: str
     trials: list[tuple[str, Path]] = field(default_factory=list)  # (trial, file), sorted by trial
     missing: list[str] = field(default_factory=list)
+    # META.mirrorWindows: the engine adds a left–right mirrored copy of every window at load (derived from
+    # the stored sections, docs/motiondb-format.md). Off where the motion is handed: a boxer's stance.
+    mirror_windows: bool = True
 
 
 _STYLE_FILE = re.compile(r"^(?P<prefix>.+?)_(?P<motion>[^_]+)_(?P<style>[^_]+)_(?P<take>\d+)\.bvh$")
@@ -76,7 +79,8 @@ def plan(source_root: Path, catalogue: dict) -> list[DbSpec]:
     for activity in sorted(catalogue["activities"]):
         entry = catalogue["activities"][activity]
         src = sources[entry["source"]]
-        spec = DbSpec(activity, "activity", activity, None, entry["source"], src["licence"], src["attribution"])
+        spec = DbSpec(activity, "activity", activity, None, entry["source"], src["licence"], src["attribution"],
+                      mirror_windows=bool(entry.get("mirrorWindows", True)))
         for trial in sorted(set(entry["trials"])):
             found = next((source_root / d / f"{trial}.bvh" for d in src["dirs"]
                           if (source_root / d / f"{trial}.bvh").is_file()), None)

@@ -28,7 +28,7 @@ def convert(folder: Path, out: Path, cfg: BuildConfig, apply_filter: bool = Fals
     if not files:
         raise IngestError("no .bvh files", str(folder))
     spec = DbSpec(name=out.stem, kind="activity", activity="trials", style=None, source="trials",
-                  licence="as the source BVH files", attribution=f"converted from {folder}")
+                  licence="as the source BVH files", attribution=f"converted from {folder}", mirror_windows=False)  # replayed, never searched
     tables = load_tables()
     trials = []
     for p in files:

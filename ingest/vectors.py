@@ -27,7 +27,8 @@ from .rotations import euler_matrices, matrix_to_quat, yaw_of_quat
 VECTORS = Path(__file__).resolve().parent.parent / "tests" / "vectors"
 TINY_CONFIG = BuildConfig(stride_frames=2, pca_dims=4, feature_frame="head")  # pinned: the vectors must not drift with the defaults
 TINY_SPEC_ARGS = dict(name="tiny", kind="activity", activity="tiny", style=None, source="fixture",
-                      licence="CC0-1.0 (synthetic test fixture)", attribution="CoolMoves XR test fixture")
+                      licence="CC0-1.0 (synthetic test fixture)", attribution="CoolMoves XR test fixture",
+                      mirror_windows=False)
 
 # name, parent, offset (CMU units), End Site offset or None. Joint names and nesting follow Hahne's
 # Motionbuilder-friendly CMU BVH, so the cmu-hahne table maps it; lengths are round numbers.

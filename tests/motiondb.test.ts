@@ -387,7 +387,9 @@ describe('public/motiondb databases', () => {
       const ms = performance.now() - t0;
       console.log(`${entry.file}: ${(bytes.length / 1e6).toFixed(2)} MB, ${db.windows} windows, ${db.frames} frames, read in ${ms.toFixed(1)} ms`);
       expect(db.meta.name).toBe(entry.name);
-      if (entry.windows !== undefined) expect(db.windows).toBe(entry.windows);
+      // index.json counts the stored windows; the reader adds one mirrored copy of each where META asks.
+      if (entry.windows !== undefined) expect(db.windows).toBe(entry.windows * (db.meta.mirrorWindows ? 2 : 1));
+      expect(readMotionDatabase(bytes, { stored: true }).windows).toBe(db.meta.windows);
       if (entry.frames !== undefined) expect(db.frames).toBe(entry.frames);
       if (entry.clips !== undefined) expect(db.meta.clips.length).toBe(entry.clips);
       if (entry.bytes !== undefined) expect(bytes.length).toBe(entry.bytes);

@@ -372,7 +372,8 @@ export class Accentuator implements PoseSolver {
    */
   private motionAhead(w: number, row: number): void {
     const clip = this.db.meta.clips[this.db.windowClip[w]];
-    const last = clip.poseOffset + clip.frames - 1;
+    // The clip's last row, counted from the window's own row (a mirrored window's rows follow the captured ones).
+    const last = row + clip.frames - 1 - this.db.windowFrame[w];
     const t = Math.min(row + this.db.windowAug[w], last);
     const r0 = Math.floor(t), r1 = Math.min(r0 + 1, last), a = t - r0;
     const p = this.db.poses, o0 = r0 * POSE_FLOATS, o1 = r1 * POSE_FLOATS, o = row * POSE_FLOATS;

@@ -41,7 +41,10 @@ export interface MotionDbMeta {
   subjects: SubjectMeta[];
   clips: ClipMeta[];
   frames: number;
+  /** Windows stored in the file (MotionDatabase.windows also counts derived ones). */
   windows: number;
+  /** The reader adds a left–right mirrored copy of every window (mirror.ts). */
+  mirrorWindows?: boolean;
   [extra: string]: unknown;
 }
 
@@ -67,6 +70,7 @@ export interface HandFeatures {
 
 export interface MotionDatabase {
   meta: MotionDbMeta;
+  /** Searchable windows: the stored ones, then any derived at load (mirrored copies). */
   windows: number;
   frames: number;
   left: HandFeatures;
@@ -76,7 +80,12 @@ export interface MotionDatabase {
   windowClip: Int32Array;
   windowFrame: Int32Array;
   windowAug: Float32Array;
-  /** frames × 63 head-relative joint positions, all clips concatenated (clip c starts at clips[c].poseOffset). */
+  /** Per window: the row of its pose in `poses` and `head` (its clip's poseOffset + frame for a captured window). */
+  windowRow: Int32Array;
+  /**
+   * frames × 63 head-relative joint positions, all clips concatenated (clip c starts at clips[c].poseOffset);
+   * derived windows' poses (mirror.ts) may follow the captured frames.
+   */
   poses: Float32Array;
   /** frames × 7 head world position and orientation (x, y, z, qx, qy, qz, qw). */
   head: Float32Array;
@@ -84,5 +93,5 @@ export interface MotionDatabase {
 
 /** Index of a window's pose row in `poses` (multiply by 63 for the float offset). */
 export function windowPoseRow(db: MotionDatabase, w: number): number {
-  return db.meta.clips[db.windowClip[w]].poseOffset + db.windowFrame[w];
+  return db.windowRow[w];
 }

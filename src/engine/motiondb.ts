@@ -10,6 +10,7 @@
 // int16 sections are dequantised in one pass, and every output array owns its buffer so a database can
 // be transferred to a Worker array by array.
 
+import { withMirroredWindows } from './mirror.ts';
 import { crc32 } from './crc32.ts';
 import type { HandFeatures, MotionDatabase, MotionDbMeta } from './dbtypes.ts';
 import { JOINT_NAMES, PARENTS, POSE_FLOATS } from './skeleton.ts';
@@ -313,6 +314,7 @@ function parseMeta(bytes: Uint8Array, s: SectionInfo): MotionDbMeta {
   if (!isNonNegInt(m.pcaDims) || m.pcaDims > D) bad('pcaDims', `an integer in [0, ${D}]`);
   if (!isNonNegInt(m.windows)) bad('windows', 'a non-negative integer');
   if (!isNonNegInt(m.frames)) bad('frames', 'a non-negative integer');
+  if (m.mirrorWindows !== undefined && typeof m.mirrorWindows !== 'boolean') bad('mirrorWindows', 'true, false or absent');
   const frames = m.frames as number;
 
   if (!Array.isArray(m.groups)) bad('groups', 'an array');
@@ -364,8 +366,17 @@ function parseMeta(bytes: Uint8Array, s: SectionInfo): MotionDbMeta {
 
 // ---- the reader ----
 
-/** Reads and validates a whole `.cmdb` file. Throws MotionDbError on anything the format forbids. */
-export function readMotionDatabase(buf: ArrayBuffer | Uint8Array): MotionDatabase {
+/**
+ * Reads and validates a whole `.cmdb` file. Throws MotionDbError on anything the format forbids.
+ * Where META.mirrorWindows is true the result also holds the mirrored copy of every window (mirror.ts);
+ * `stored: true` returns only what the file stores.
+ */
+export function readMotionDatabase(buf: ArrayBuffer | Uint8Array, opts: { stored?: boolean } = {}): MotionDatabase {
+  const db = readStoredDatabase(buf);
+  return db.meta.mirrorWindows === true && !opts.stored ? withMirroredWindows(db) : db;
+}
+
+function readStoredDatabase(buf: ArrayBuffer | Uint8Array): MotionDatabase {
   const bytes = alignedBytes(buf);
   const layout = parseLayout(bytes);
 
@@ -422,7 +433,7 @@ export function readMotionDatabase(buf: ArrayBuffer | Uint8Array): MotionDatabas
   // De-interleave WIND, checking each record points at a real clip frame: the search returns window
   // indices and the pose lookup trusts them blindly in the per-frame path.
   const wind = i32(bytes, sec.WIND);
-  const windowSubject = new Int32Array(N), windowClip = new Int32Array(N), windowFrame = new Int32Array(N);
+  const windowSubject = new Int32Array(N), windowClip = new Int32Array(N), windowFrame = new Int32Array(N), windowRow = new Int32Array(N);
   const clips = meta.clips;
   for (let w = 0; w < N; w++) {
     const s = wind[3 * w], c = wind[3 * w + 1], fr = wind[3 * w + 2];
@@ -432,6 +443,7 @@ export function readMotionDatabase(buf: ArrayBuffer | Uint8Array): MotionDatabas
     windowSubject[w] = s;
     windowClip[w] = c;
     windowFrame[w] = fr;
+    windowRow[w] = clips[c].poseOffset + fr;
   }
 
   const hand = (side: 0 | 1, features: Float32Array, projected: Float32Array): HandFeatures => {
@@ -459,6 +471,7 @@ export function readMotionDatabase(buf: ArrayBuffer | Uint8Array): MotionDatabas
     windowClip,
     windowFrame,
     windowAug: waug,
+    windowRow,
     poses: dequantise(bytes, sec.POSE),
     head,
   };

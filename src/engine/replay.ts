@@ -9,10 +9,13 @@ import {
 
 /** Writes clip frame `frame` (0-based, within the clip) as an input frame; time = frame / sampleRate + t0. */
 export function clipInputFrame(db: MotionDatabase, clip: number, frame: number, out: Float64Array, t0 = 0): void {
-  const c = db.meta.clips[clip];
-  const row = c.poseOffset + frame;
+  rowInputFrame(db, db.meta.clips[clip].poseOffset + frame, t0 + frame / db.meta.sampleRate, out);
+}
+
+/** Writes pose row `row` of db.poses / db.head (a derived, mirrored row too) as an input frame at `time`. */
+export function rowInputFrame(db: MotionDatabase, row: number, time: number, out: Float64Array): void {
   const h = row * 7, p = row * POSE_FLOATS;
-  out[IN_TIME] = t0 + frame / db.meta.sampleRate;
+  out[IN_TIME] = time;
   for (let a = 0; a < 3; a++) {
     out[IN_HEAD_POS + a] = db.head[h + a];
     out[IN_LEFT_POS + a] = db.head[h + a] + db.poses[p + 3 * J.leftHand + a];
@@ -28,7 +31,11 @@ export function clipInputFrame(db: MotionDatabase, clip: number, frame: number, 
 
 /** The clip frame's full-body pose in world coordinates (head-relative joints + the head's position). */
 export function clipWorldPose(db: MotionDatabase, clip: number, frame: number, out: Float32Array): void {
-  const row = db.meta.clips[clip].poseOffset + frame;
+  rowWorldPose(db, db.meta.clips[clip].poseOffset + frame, out);
+}
+
+/** Pose row `row`'s full-body pose in world coordinates. */
+export function rowWorldPose(db: MotionDatabase, row: number, out: Float32Array): void {
   const h = row * 7, p = row * POSE_FLOATS;
   for (let j = 0; j < JOINT_COUNT; j++) for (let a = 0; a < 3; a++) out[3 * j + a] = db.poses[p + 3 * j + a] + db.head[h + a];
 }
