@@ -8,7 +8,10 @@ import type { PoseSolver } from '../src/engine/types.ts';
 import { createEngine, type EngineSession, type SessionParams } from '../src/engine/session.ts';
 import { DEFAULT_ACCENT_PARAMS, type AccentParams } from '../src/engine/accentuate.ts';
 import { IkSolver } from '../src/engine/ik/index.ts';
-import { POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { J, POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { relativeBoneLengths } from '../src/engine/retarget.ts';
+import { armSpanFromWrists } from '../src/engine/ik/calibration.ts';
+import type { BodyCalibration } from '../src/engine/types.ts';
 import { clipSums, emptySums, finalise, mergeSums, standardDeviation, type MetricSums, type Metrics } from './metrics.ts';
 import { candidateRows, oraclePoses } from './oracle.ts';
 import { crossSubjectFolds, crossTrialFolds, type Fold, type Segment, type Split } from './folds.ts';
@@ -176,7 +179,7 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
     p.frames += frames;
     const need = recs.reduce((m, r) => Math.max(m, r.frames), 0) * POSE_FLOATS;
     if (scratch.length < need) scratch = new Float32Array(need);
-    const body = { height: heights[fold.subject]?.height ?? 1.7, armSpan: 0 };
+    const body = userBody(task.database.db, fold.subject);
 
     let engine: EngineSession | null = null;
     const result: FoldResult = {
@@ -265,3 +268,17 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
   };
 }
 
+
+/**
+ * The held-out user's calibration, as the app takes it before a session: standing height, and the arm
+ * span from the wrists of a T-pose — here the subject's own chest-to-wrist bone chain, both sides, measured
+ * over the subject's clips (the captured T-pose frame is not in the database).
+ */
+export function userBody(db: MotionDatabase, subject: number): BodyCalibration {
+  const height = db.meta.subjects[subject]?.height ?? 1.7;
+  const clips = db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : []));
+  const r = relativeBoneLengths(db, clips);
+  const wrists = height * (r[J.leftShoulder] + r[J.leftUpperArm] + r[J.leftLowerArm] + r[J.leftHand]
+    + r[J.rightShoulder] + r[J.rightUpperArm] + r[J.rightLowerArm] + r[J.rightHand]);
+  return { height, armSpan: wrists > 0 ? armSpanFromWrists(wrists, height) : 0 };
+}

@@ -6,7 +6,7 @@ import { join } from 'node:path';
 import { readMotionDatabase } from '../src/engine/motiondb.ts';
 import { createEngine } from '../src/engine/session.ts';
 import { clipInputFrame, clipWorldPose } from '../src/engine/replay.ts';
-import { IkSolver } from '../src/engine/ik/index.ts';
+import { IkSolver, wristsFromArmSpan } from '../src/engine/ik/index.ts';
 import { J, JOINT_COUNT, PARENTS, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { relativeBoneLengths } from '../src/engine/retarget.ts';
 import {
@@ -150,6 +150,30 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
       if (Math.abs(want[j] - all[j]) * height > 1e-3) differs = true;
     }
     expect(differs).toBe(true); // the two subjects' proportions really differ, so the check means something
+  });
+
+  it('a calibrated arm span gives the user arms of their own length; the rest of the body keeps the database proportions', () => {
+    const db = load('basketball');
+    const height = 1.7, input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS);
+    const chain = [J.leftShoulder, J.leftUpperArm, J.leftLowerArm, J.leftHand, J.rightShoulder, J.rightUpperArm, J.rightLowerArm, J.rightHand];
+    const boneLength = (j: number) => { const p = PARENTS[j]; return Math.hypot(out[3 * j] - out[3 * p], out[3 * j + 1] - out[3 * p + 1], out[3 * j + 2] - out[3 * p + 2]); };
+    const reach = (armSpan: number) => {
+      const engine = createEngine(db);
+      engine.excludeClip(0);
+      engine.setBody({ height, armSpan });
+      for (let f = 0; f < 40; f++) { clipInputFrame(db, 0, f, input); engine.solve(input, out); }
+      return { reach: chain.reduce((s, j) => s + boneLength(j), 0) / 2, thigh: boneLength(J.leftLowerLeg), spine: boneLength(J.chest) };
+    };
+    const none = reach(0);
+    const rel = relativeBoneLengths(db, db.meta.clips.flatMap((_, i) => (i === 0 ? [] : [i]))); // clip 0 is held out
+    expect(none.reach).toBeCloseTo(chain.reduce((s, j) => s + rel[j], 0) / 2 * height, 4);
+    for (const span of [1.55, 1.85]) {
+      const r = reach(span);
+      // Half the T-pose wrist distance is the chest-to-wrist chain.
+      expect(r.reach).toBeCloseTo(wristsFromArmSpan(span, height) / 2, 4);
+      expect(r.thigh).toBeCloseTo(none.thigh, 5);
+      expect(r.spine).toBeCloseTo(none.spine, 5);
+    }
   });
 
   it('keeps the feet out of the floor when a lower head pulls the matched pose down, bones unchanged', () => {

@@ -1,9 +1,12 @@
 // Skeleton proportions, rest pose and calibration (src/engine/ik/proportions.ts, calibration.ts).
 import { describe, expect, it } from 'vitest';
 import { J, JOINT_COUNT, PARENTS, POSE_FLOATS } from '../src/engine/skeleton.ts';
-import { IN_HEAD_POS, IN_HEAD_QUAT, IN_TIME, createInputFrame, type BodyCalibration } from '../src/engine/types.ts';
 import {
-  DEFAULT_SPAN_RATIO, HAND_TIP, IkSolver, MAX_HEIGHT, PROPORTIONS, StandingHeightEstimator, armSpanFromWrists,
+  IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, createInputFrame, type BodyCalibration,
+} from '../src/engine/types.ts';
+import {
+  DEFAULT_SPAN_RATIO, HAND_TIP, IkSolver, MAX_HEIGHT, PROPORTIONS, StandingHeightEstimator, TPoseSpanDetector, armSpanFromWrists,
+  wristsFromArmSpan,
   boneLengthsForBody, handTipLength, heightFromHeadY, resolveBody, restOffsets, restPose, standingHeadHeight,
 } from '../src/engine/ik/index.ts';
 
@@ -110,6 +113,55 @@ describe('ik calibration', () => {
       expect(armSpanFromWrists(p[3 * J.rightHand] - p[3 * J.leftHand], r.height)).toBeCloseTo(r.armSpan, 9);
     }
     expect(HAND_TIP).toBeGreaterThan(0);
+  });
+
+  it('wristsFromArmSpan inverts armSpanFromWrists', () => {
+    for (const [span, h] of [[1.7, 1.7], [1.5, 1.62], [2.1, 1.9]]) {
+      expect(armSpanFromWrists(wristsFromArmSpan(span, h), h)).toBeCloseTo(span, 12);
+    }
+  });
+
+  describe('TPoseSpanDetector', () => {
+    /** A frame at time t: head at 1.6 m, wrists at head height − drop, `apart` metres apart, plus a wobble. */
+    const frame = (f: Float64Array, t: number, apart: number, drop = 0.2, wobble = 0) => {
+      f[IN_TIME] = t;
+      f[IN_HEAD_POS] = 0; f[IN_HEAD_POS + 1] = 1.6; f[IN_HEAD_POS + 2] = 0;
+      f[IN_LEFT_POS] = -apart / 2 + wobble; f[IN_LEFT_POS + 1] = 1.6 - drop; f[IN_LEFT_POS + 2] = 0;
+      f[IN_RIGHT_POS] = apart / 2; f[IN_RIGHT_POS + 1] = 1.6 - drop; f[IN_RIGHT_POS + 2] = 0;
+      f[IN_LEFT_TRACKED] = 1; f[IN_RIGHT_TRACKED] = 1;
+    };
+    const wrists = wristsFromArmSpan(1.74, 1.7);
+
+    it('takes the span from a T-pose held for the hold time, not before', () => {
+      const d = new TPoseSpanDetector(0.5, 10), f = createInputFrame();
+      d.start(0, 1.7);
+      // Arms down for a second (wrists close together, far below the head): nothing.
+      for (let i = 0; i < 90; i++) { frame(f, i / 90, 0.45, 0.75); d.push(f); }
+      expect(d.state).toBe('waiting');
+      let doneAt = -1;
+      for (let i = 90; i < 270 && d.state === 'waiting'; i++) { frame(f, i / 90, wrists); d.push(f); doneAt = i; }
+      expect(d.state).toBe('done');
+      expect((doneAt - 90) / 90).toBeGreaterThanOrEqual(0.5 - 1e-9);
+      expect((doneAt - 90) / 90).toBeLessThan(0.6);
+      expect(d.armSpan).toBeCloseTo(1.74, 6);
+    });
+
+    it('ignores moving arms, an untracked hand and arms held too low or too close; gives up after the timeout', () => {
+      const d = new TPoseSpanDetector(0.5, 3), f = createInputFrame();
+      d.start(0, 1.7);
+      for (let i = 0; i < 90; i++) { frame(f, i / 90, wrists, 0.2, 0.05 * Math.sin(i / 3)); d.push(f); } // waving
+      for (let i = 90; i < 180; i++) { frame(f, i / 90, wrists); f[IN_RIGHT_TRACKED] = i % 20 ? 1 : 0; d.push(f); }
+      for (let i = 180; i < 240; i++) { frame(f, i / 90, wrists, 0.6); d.push(f); } // hands at the chest
+      for (let i = 240; i < 270; i++) { frame(f, i / 90, 1.0); d.push(f); } // 1.0 m < 0.75 × 1.7 m
+      expect(d.state).toBe('waiting');
+      for (let i = 270; i < 300; i++) { frame(f, i / 90, 1.0); d.push(f); }
+      expect(d.state).toBe('timeout');
+      expect(d.armSpan).toBe(0);
+      // Idle until started; a fresh start forgets the old run.
+      const idle = new TPoseSpanDetector();
+      frame(f, 0, wrists); idle.push(f);
+      expect(idle.state).toBe('idle');
+    });
   });
 
   it('StandingHeightEstimator: median of level, still head samples', () => {

@@ -19,6 +19,9 @@ import {
 import { windowHeadHeights, withHeadHeight } from './head-height.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
 import { twoBone } from './ik/two-bone.ts';
+import { wristsFromArmSpan } from './ik/calibration.ts';
+
+const ARM_BONES = [J.leftShoulder, J.leftUpperArm, J.leftLowerArm, J.leftHand, J.rightShoulder, J.rightUpperArm, J.rightLowerArm, J.rightHand];
 
 export interface AccentParams {
   kLeft: number;
@@ -31,6 +34,8 @@ export interface AccentParams {
   smooth: boolean;
   /** Use Kovar's centred (rigid-transform) form, as the paper's equation; false turns about the head. */
   alignCentred: boolean;
+  /** 0…1: the fraction of Kovar's residual yaw applied (1 = the closed form's full turn). */
+  alignStrength: number;
   /** Match distance at which the smoothing weight has fallen to 1/e. */
   smoothScale: number;
   /** The smoothing weight never drops below this (per 90 Hz step), so the pose can't freeze. */
@@ -53,7 +58,7 @@ export interface AccentParams {
 }
 
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
-  kLeft: 24, kRight: 24, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false,
+  kLeft: 24, kRight: 24, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
   smoothScale: 3, smoothMin: 0.3, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, smoothPredict: true,
 };
 
@@ -71,7 +76,7 @@ export interface AccentuatorOptions {
 
 const MAX_K = 64;
 // Slots of Accentuator.f.
-const F_DT = 0, F_LAST_TIME = 1, F_FALLBACK = 2, F_MIX = 3, F_T0 = 4, F_HEAD_Y = 5, F_SLOTS = 6;
+const F_DT = 0, F_LAST_TIME = 1, F_FALLBACK = 2, F_MIX = 3, F_T0 = 4, F_HEAD_Y = 5, F_TO_DB = 6, F_SLOTS = 7;
 const HAND_POS = 27; // 9 samples × xyz
 /** A head that moves further than this between two frames has teleported: the history is meaningless. */
 const TELEPORT_METRES = 1;
@@ -198,8 +203,24 @@ export class Accentuator implements PoseSolver {
     this.scaleBones();
   }
 
+  /**
+   * The user's bones: the database's proportions times the user's height, and, when the arm span was
+   * calibrated, arms of the user's own length (chest to wrist: half the T-pose wrist distance). The live
+   * hand features are brought to the database's size by the height alone: scaling them by the reach
+   * instead changed nothing measurable (tuning split, docs/evaluation.md).
+   */
   private scaleBones(): void {
-    for (let j = 0; j < JOINT_COUNT; j++) this.lengths[j] = this.relLengths[j] * this.body.height;
+    const h = this.body.height, r = this.relLengths;
+    for (let j = 0; j < JOINT_COUNT; j++) this.lengths[j] = r[j] * h;
+    this.f[F_TO_DB] = this.refHeight / h;
+    if (!(this.body.armSpan > 0)) return;
+    // Chest → wrist along the arm, as a fraction of height (the T-pose's half wrist distance).
+    const dbReach = 0.5 * (r[J.leftShoulder] + r[J.leftUpperArm] + r[J.leftLowerArm] + r[J.leftHand]
+      + r[J.rightShoulder] + r[J.rightUpperArm] + r[J.rightLowerArm] + r[J.rightHand]);
+    const userReach = wristsFromArmSpan(this.body.armSpan, h) / (2 * h);
+    if (!(dbReach > 0 && userReach > 0)) return;
+    const k = userReach / dbReach;
+    for (const j of ARM_BONES) this.lengths[j] *= k;
   }
 
   get backend(): string { return this.indexL.backend; }
@@ -219,6 +240,7 @@ export class Accentuator implements PoseSolver {
     P.kRight = clampInt(P.kRight, 1, MAX_K);
     P.strength = clamp01(P.strength);
     P.handPull = clamp01(P.handPull);
+    P.alignStrength = clamp01(P.alignStrength);
     this.thresholdArg[0] = P.threshold > 0 ? P.threshold : 0;
     setHingeLimit(this.hingeLimit, (P.minHingeDegrees * Math.PI) / 180);
   }
@@ -291,7 +313,7 @@ export class Accentuator implements PoseSolver {
     const hy = input[IN_HEAD_POS + 1];
     if (hy >= -10 && hy <= 10) this.f[F_HEAD_Y] = hy; // else keep the last sane height
     this.opts.ik.solve(input, this.ikPose);
-    const toDb = this.refHeight / this.body.height;
+    const toDb = this.f[F_TO_DB];
     const l = live.left.positions, r = live.right.positions;
     for (let i = 0; i < HAND_POS; i++) { this.query[i] = l[i] * toDb; this.query[HAND_POS + i] = r[i] * toDb; }
   }
@@ -299,7 +321,7 @@ export class Accentuator implements PoseSolver {
   /** Per-hand k-NN on the full normalised feature, each hand independently (paper 3.1.3). */
   private search(): void {
     const P = this.params, live = this.featuriser.output;
-    const toDb = this.refHeight / this.body.height;
+    const toDb = this.f[F_TO_DB];
     let distSum = 0, distCount = 0;
     for (let h = 0; h < 2; h++) {
       this.matches[h] = 0;
@@ -333,7 +355,10 @@ export class Accentuator implements PoseSolver {
       for (let m = 0; m < n; m++) {
         const w = this.rows[h][m];
         rot[0] = 0;
-        if (P.align) kovarYaw(this.query, 0, this.windowHands, w * 54, 18, this.c, P.alignCentred, rot, 0);
+        if (P.align) {
+          kovarYaw(this.query, 0, this.windowHands, w * 54, 18, this.c, P.alignCentred, rot, 0);
+          rot[0] *= P.alignStrength;
+        }
         if (yawFrame) {
           // Features live in each head's yaw frame: undo the database head's yaw, apply the user's.
           rot[0] += userYaw - this.windowYaw[w];

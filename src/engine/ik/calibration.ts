@@ -2,8 +2,8 @@
 // and the arm span from the wrists while they hold a T-pose. The results go into a BodyCalibration
 // for setBody() of either solver. Both conversions invert the proportions table (proportions.ts), so
 // a measured body reproduces the measured head height and wrist distance exactly.
-import { IN_HEAD_POS, IN_HEAD_QUAT, IN_TIME } from '../types.ts';
-import { FOREARM, HAND_TIP, MAX_HEIGHT, MIN_HEIGHT, PROPORTIONS, UPPER_ARM } from './proportions.ts';
+import { IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME } from '../types.ts';
+import { FOREARM, HAND_TIP, MAX_HEIGHT, MAX_SPAN_RATIO, MIN_HEIGHT, MIN_SPAN_RATIO, PROPORTIONS, UPPER_ARM } from './proportions.ts';
 
 /** Standing height from the head joint's (base of the skull's) height above the floor. */
 export function heightFromHeadY(headY: number): number {
@@ -18,6 +18,12 @@ export function heightFromHeadY(headY: number): number {
 export function armSpanFromWrists(wristDistance: number, height: number): number {
   const a = -PROPORTIONS.leftUpperArm[0], s = UPPER_ARM + FOREARM + HAND_TIP, t = HAND_TIP / s;
   return (wristDistance - 2 * t * a * height) / (1 - t);
+}
+
+/** The inverse of armSpanFromWrists: the wrist-to-wrist distance in a T-pose of a body with this span. */
+export function wristsFromArmSpan(armSpan: number, height: number): number {
+  const a = -PROPORTIONS.leftUpperArm[0], s = UPPER_ARM + FOREARM + HAND_TIP, t = HAND_TIP / s;
+  return armSpan * (1 - t) + 2 * t * a * height;
 }
 
 /**
@@ -79,5 +85,74 @@ export class StandingHeightEstimator {
     s.subarray(0, n).sort();
     const med = n % 2 ? s[(n - 1) >> 1] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
     return heightFromHeadY(med);
+  }
+}
+
+/**
+ * Measures the arm span from a held T-pose, after a calibration press: the user cannot aim at a button
+ * with their arms out, so the press arms the detector and the pose is caught when it is held. A frame
+ * counts when both hands are tracked, both wrists are level with the shoulders (0.05–0.45 m below the head
+ * joint), at least 0.75 × height apart and still (< 0.15 m/s); once such frames have run for `holdSeconds`
+ * without a break the span is taken from the median wrist distance (armSpanFromWrists). Allocation-free.
+ */
+export class TPoseSpanDetector {
+  private readonly dist: Float64Array;
+  private count = 0;
+  private heldSince = NaN;
+  private deadline = NaN;
+  private height = 1.7;
+  private readonly last = new Float64Array(7); // t, left xyz, right xyz
+  /** 'idle' (not asked), 'waiting' (armed), 'done' (armSpan is set) or 'timeout'. */
+  state: 'idle' | 'waiting' | 'done' | 'timeout' = 'idle';
+  /** Fingertip-to-fingertip span in metres once state is 'done'. */
+  armSpan = 0;
+
+  constructor(private readonly holdSeconds = 0.5, private readonly timeoutSeconds = 10, capacity = 256) {
+    this.dist = new Float64Array(capacity);
+  }
+
+  /** Arms the detector at input time `time` (s) for a user of this height (m). */
+  start(time: number, height: number): void {
+    this.state = 'waiting';
+    this.height = height;
+    this.deadline = time + this.timeoutSeconds;
+    this.count = 0;
+    this.heldSince = NaN;
+    this.last[0] = NaN;
+    this.armSpan = 0;
+  }
+
+  push(input: Float64Array): void {
+    if (this.state !== 'waiting') return;
+    const t = input[IN_TIME];
+    if (!Number.isFinite(t)) return;
+    if (t > this.deadline) { this.state = 'timeout'; return; }
+    const L = this.last;
+    const dt = t - L[0];
+    let movedL = 0, movedR = 0; // squared displacement of each wrist since the last frame
+    for (let a = 0; a < 3; a++) {
+      const dl = input[IN_LEFT_POS + a] - L[1 + a], dr = input[IN_RIGHT_POS + a] - L[4 + a];
+      movedL += dl * dl; movedR += dr * dr;
+      L[1 + a] = input[IN_LEFT_POS + a]; L[4 + a] = input[IN_RIGHT_POS + a];
+    }
+    const still = dt > 0 && Math.sqrt(Math.max(movedL, movedR)) < 0.15 * dt;
+    L[0] = t;
+    const headY = input[IN_HEAD_POS + 1];
+    const dyL = headY - input[IN_LEFT_POS + 1], dyR = headY - input[IN_RIGHT_POS + 1];
+    const dx = input[IN_LEFT_POS] - input[IN_RIGHT_POS], dy = input[IN_LEFT_POS + 1] - input[IN_RIGHT_POS + 1], dz = input[IN_LEFT_POS + 2] - input[IN_RIGHT_POS + 2];
+    const d = Math.sqrt(dx * dx + dy * dy + dz * dz);
+    const ok = input[IN_LEFT_TRACKED] !== 0 && input[IN_RIGHT_TRACKED] !== 0
+      && dyL >= 0.05 && dyL <= 0.45 && dyR >= 0.05 && dyR <= 0.45
+      && d >= 0.75 * this.height && still;
+    if (!ok) { this.count = 0; this.heldSince = NaN; return; }
+    if (!Number.isFinite(this.heldSince)) this.heldSince = t;
+    if (this.count < this.dist.length) this.dist[this.count++] = d;
+    if (t - this.heldSince >= this.holdSeconds) {
+      const s = this.dist.subarray(0, this.count).sort();
+      const n = this.count, med = n % 2 ? s[(n - 1) >> 1] : 0.5 * (s[n / 2 - 1] + s[n / 2]);
+      const span = armSpanFromWrists(med, this.height);
+      this.armSpan = Math.min(MAX_SPAN_RATIO * this.height, Math.max(MIN_SPAN_RATIO * this.height, span));
+      this.state = 'done';
+    }
   }
 }
