@@ -8,9 +8,9 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { EngineClient, type EngineStatus } from '../worker/client.ts';
-import { IkSolver } from '../engine/ik/index.ts';
+import { IkSolver, TPoseSpanDetector } from '../engine/ik/index.ts';
 import { fetchMotionDatabase } from '../engine/motiondb.ts';
-import { createInputFrame, IN_HEAD_POS, IN_LEFT_POS, IN_RIGHT_POS, IN_LEFT_TRACKED, IN_RIGHT_TRACKED, type PoseSolver } from '../engine/types.ts';
+import { createInputFrame, IN_HEAD_POS, IN_LEFT_POS, IN_RIGHT_POS, IN_LEFT_TRACKED, IN_RIGHT_TRACKED, IN_TIME, type PoseSolver } from '../engine/types.ts';
 import { J, POSE_FLOATS } from '../engine/skeleton.ts';
 import { AVATAR_COLORS, SkeletalAvatar } from './avatar.ts';
 import { ArmResolver } from './arm-resolve.ts';
@@ -129,6 +129,7 @@ export class App {
   private cmVisible = false;
   private ikVisible = true;
   private eyeHeight = 1.6;
+  private readonly tpose = new TPoseSpanDetector();
   private savedCamera = new THREE.Vector3();
   private savedTarget = new THREE.Vector3();
   private session: XRSession | null = null;
@@ -394,8 +395,24 @@ export class App {
     this.panelDirty();
   }
 
+  /** The second half of the calibration: the arm span, once the user holds a T-pose (or a timeout). */
+  private watchTPose(): void {
+    const d = this.tpose;
+    if (d.state === 'idle') return;
+    d.push(this.input);
+    if (d.state === 'done') {
+      this.settings.armSpan = d.armSpan;
+      this.applyBody();
+      this.note(`calibrated arm span ${d.armSpan.toFixed(2)} m`);
+      this.panelDirty();
+    } else if (d.state === 'timeout') {
+      this.note('arm span not measured: no T-pose held within 10 s (press Calibrate to try again)');
+    } else return;
+    d.state = 'idle';
+  }
+
   private applyBody(): void {
-    const body = { height: this.settings.height, armSpan: 0 };
+    const body = { height: this.settings.height, armSpan: this.settings.armSpan };
     this.ik?.setBody(body);
     this.engine?.setBody(body);
   }
@@ -473,7 +490,9 @@ export class App {
     else if (id === 'calibrate') {
       s.height = Math.min(2.3, Math.max(1.0, heightFromEyes(this.eyeHeight)));
       this.applyBody();
-      this.note(`calibrated height ${s.height.toFixed(2)} m`);
+      // The arms can't be out while aiming at the button: the press arms the T-pose detector.
+      this.tpose.start(this.input[IN_TIME], s.height);
+      this.note(`calibrated height ${s.height.toFixed(2)} m; now hold a T-pose (arms out, level) to measure the arm span`);
     } else return;
     this.applySettings();
   }
@@ -645,6 +664,7 @@ export class App {
   private solveAndShow(now: number, dt: number): void {
     const input = this.input;
     if (!frameIsFinite(input)) { this.state.nonFinitePoses++; return; }
+    this.watchTPose();
     const engine = this.engine!;
     engine.post(input, now);
     this.arms.remember(input);

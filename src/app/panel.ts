@@ -170,7 +170,7 @@ function layout(view: PanelView): PanelItem[] {
   y += 64 + 56;
   items.push({ id: 'slider:strength', label: 'strength', x: M, y, w: W, h: 56, kind: 'slider', active: false, enabled: true });
   y += 56 + 24;
-  button('calibrate', 'Calibrate height: stand straight, press', M, y, W, 66, false);
+  button('calibrate', 'Calibrate: stand straight, press, then hold a T-pose', M, y, W, 66, false);
   return items;
 }
 
@@ -234,7 +234,7 @@ function draw(ctx: CanvasRenderingContext2D, view: PanelView, items: PanelItem[]
   ctx.textAlign = 'left';
   ctx.font = '24px sans-serif';
   ctx.fillStyle = '#9aa4b5';
-  ctx.fillText(`Height ${s.height.toFixed(2)} m`, 30, y);
+  ctx.fillText(`Height ${s.height.toFixed(2)} m · arm span ${s.armSpan > 0 ? `${s.armSpan.toFixed(2)} m` : 'not measured'}`, 30, y);
   y += 38;
   for (const line of view.status) {
     ctx.fillStyle = TONE[line.tone];

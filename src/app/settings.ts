@@ -13,13 +13,15 @@ export interface Settings {
   strength: number;
   /** Standing height in metres (floor to the top of the head). */
   height: number;
+  /** Fingertip-to-fingertip arm span in metres from the T-pose calibration; 0 = not measured. */
+  armSpan: number;
   /** Style family whose styles the panel lists (walk, run), and the style last chosen. */
   family: string;
   style: string;
 }
 
 export const DEFAULT_SETTINGS: Settings = {
-  database: null, avatars: 'both', legs: true, mirror: true, debug: false, strength: 1, height: 1.7, family: 'walk', style: 'normal',
+  database: null, avatars: 'both', legs: true, mirror: true, debug: false, strength: 1, height: 1.7, armSpan: 0, family: 'walk', style: 'normal',
 };
 
 /** One entry of public/motiondb/index.json (docs/motiondb-format.md). */

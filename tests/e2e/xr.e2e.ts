@@ -5,6 +5,7 @@ import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { metaQuest3 } from 'iwer';
 import { J } from '../../src/engine/skeleton.ts';
+import { armSpanFromWrists } from '../../src/engine/ik/calibration.ts';
 import { IN_LEFT_TRACKED } from '../../src/engine/types.ts';
 import {
   countPixels, dist, enterVr, ErrorLog, frames, joint, launch, openPage, pressPanelItem, setDevice, shot, snapshot,
@@ -154,6 +155,14 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     await frames(page, 2); // the app must have seen the new head height before the press
     await pressPanelItem(page, 'calibrate');
     expect((await snapshot(page)).settings.height).toBeCloseTo(1.7, 5);
+    // The press arms the T-pose detector: arms held out level and still give the arm span.
+    expect((await snapshot(page)).settings.armSpan).toBe(0);
+    await setDevice(page, { left: [-0.78, 1.38, -0.05], leftQ: ID, right: [0.78, 1.38, -0.05], rightQ: ID });
+    await waitFor(page, (s) => s.settings.armSpan > 0, 30_000);
+    s = await snapshot(page);
+    const [lx, ly, lz] = s.wristTargets.left, [rx, ry, rz] = s.wristTargets.right;
+    expect(s.settings.armSpan).toBeCloseTo(armSpanFromWrists(Math.hypot(lx - rx, ly - ry, lz - rz), 1.7), 3);
+    expect(s.state.messages.join('\n')).toMatch(/calibrated arm span/);
     await setDevice(page, { headQ: [0, -0.38, 0, 0.925] }); // look at the panel, for the picture
     await frames(page, 3);
     await shot(page, 'xr-panel');
