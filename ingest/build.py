@@ -146,6 +146,18 @@ def subject_heights(trials: list[Trial]) -> dict[str, tuple[float, str]]:
     return out
 
 
+def mirrored_features(other: np.ndarray, other_norm: tuple[np.ndarray, np.ndarray],
+                      norm: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """The normalised features of the other hand's windows mirrored (x → −x) onto this hand, in this
+    hand's normalisation: what the reader derives for the mirrored windows (src/engine/mirror.ts)."""
+    raw = other * other_norm[1] + other_norm[0]
+    raw[:, 0::3] *= -1.0
+    with np.errstate(invalid="ignore"):
+        out = (raw - norm[0]) / norm[1]
+    out[:, ~np.isfinite(norm[1])] = 0.0  # a group weighted 0 (infinite scale) is 0 throughout
+    return out
+
+
 def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
              heights: dict[str, tuple[float, str]] | None = None) -> Built:
     """Windows, features, normalisation, PCA, quantisation and the file itself. `heights` (subject →
@@ -164,12 +176,13 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
             subjects.append({"id": t.subject, "height": _r(h, 3), "skeleton": t.skeleton, "heightFrom": how})
     clip_subject = [sidx[next(t.subject for t in kept if c in t.clips)] for c in clips]
 
+    augmentation = spec.augmentation if spec.augmentation is not None else cfg.augmentation
     fl, fr, wind, waug, poses, heads, clip_meta = [], [], [], [], [], [], []
     offset = 0
     corr = {t.trial: t.correlation for t in kept}
     for ci, c in enumerate(clips):
         rel = c.positions - c.positions[:, HEAD:HEAD + 1]
-        ends, facs = window_ends(c.frames, cfg.stride_frames, list(cfg.augmentation))
+        ends, facs = window_ends(c.frames, cfg.stride_frames, list(augmentation))
         yaw = yaw_of_quat(c.head_quat[ends]) if cfg.feature_frame == "headYaw" else None
         for hand, out in ((LEFT_HAND, fl), (RIGHT_HAND, fr)):
             s = window_samples(rel[:, hand], ends, facs)
@@ -189,6 +202,7 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
     p = min(cfg.pca_dims, DIMS)
     norm, feats, pcab, proj, explained = [], {}, [], {}, {}
     feat_err = 0.0
+    nrm, deq = {}, {}
     for side in ("left", "right"):
         off, sc = fit_normaliser(raw[side], list(cfg.group_weights))
         off32, sc32 = off.astype(np.float32), sc.astype(np.float32)
@@ -196,12 +210,18 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
         xn = (raw[side] - off32.astype(np.float64)) / sc32.astype(np.float64)
         q, scale, err = mdb.quantise(xn)
         feat_err = max(feat_err, err)
-        deq = mdb.dequantise(q, scale).astype(np.float64)
-        mean, comps, ex = fit_pca(deq, p)
-        mean32, comps32 = mean.astype(np.float32), comps.astype(np.float32)
-        proj[side] = (deq - mean32.astype(np.float64)) @ comps32.astype(np.float64).T
+        deq[side] = mdb.dequantise(q, scale).astype(np.float64)
+        nrm[side] = (off32.astype(np.float64), sc32.astype(np.float64))
         feats[side] = (q, scale)
         norm += [off32, sc32]
+    for side, other in (("left", "right"), ("right", "left")):
+        # With mirrored windows the reader appends, the PCA is fitted to those rows too, so the search's
+        # PCA bounds are as tight for them as for the captured ones.
+        fit_on = np.concatenate([deq[side], mirrored_features(deq[other], nrm[other], nrm[side])]) \
+            if spec.mirror_windows else deq[side]
+        mean, comps, ex = fit_pca(fit_on, p)
+        mean32, comps32 = mean.astype(np.float32), comps.astype(np.float32)
+        proj[side] = (deq[side] - mean32.astype(np.float64)) @ comps32.astype(np.float64).T
         pcab += [mean32, comps32.reshape(-1)]
         explained[side] = _r(ex.sum(), 4)
     pose = np.concatenate(poses)
@@ -215,7 +235,7 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
         "sampleRate": cfg.sample_rate, "windowSize": WINDOW, "strideFrames": cfg.stride_frames,
         "featureFrame": cfg.feature_frame, "featureDims": DIMS, "pcaDims": p,
         "groups": GROUPS, "groupWeights": [float(w) for w in cfg.group_weights],
-        "augmentation": [float(a) for a in cfg.augmentation],
+        "augmentation": [float(a) for a in augmentation],
         "joints": JOINTS, "parents": PARENTS, "subjects": subjects, "clips": clip_meta,
         "frames": frames, "windows": n, "mirrorWindows": spec.mirror_windows,
         "quantisation": {"poseMaxErrorM": float("%.3g" % perr), "featureMaxError": float("%.3g" % feat_err),

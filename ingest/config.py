@@ -58,6 +58,8 @@ class DbSpec:
     # META.mirrorWindows: the engine adds a left–right mirrored copy of every window at load (derived from
     # the stored sections, docs/motiondb-format.md). Off where the motion is handed: a boxer's stance.
     mirror_windows: bool = True
+    # Speed factors for this database instead of BuildConfig.augmentation (activities.json "augmentation").
+    augmentation: tuple[float, ...] | None = None
 
 
 _STYLE_FILE = re.compile(r"^(?P<prefix>.+?)_(?P<motion>[^_]+)_(?P<style>[^_]+)_(?P<take>\d+)\.bvh$")
@@ -70,6 +72,14 @@ def load_catalogue(path: Path = CATALOGUE) -> dict:
         raise IngestError(f"cannot read the catalogue: {e}", str(path)) from None
 
 
+def _augmentation(value, activity: str) -> tuple[float, ...] | None:
+    if value is None:
+        return None
+    if not isinstance(value, list) or not value or not all(isinstance(a, (int, float)) and a > 0 for a in value):
+        raise IngestError(f"activities.{activity}.augmentation must be a non-empty list of positive speed factors, not {value!r}")
+    return tuple(float(a) for a in value)
+
+
 def plan(source_root: Path, catalogue: dict) -> list[DbSpec]:
     """Resolve the catalogue against the files present under `source_root`. Activities with no
     trial present produce no database (their trials are listed as missing); styles are discovered
@@ -80,7 +90,8 @@ def plan(source_root: Path, catalogue: dict) -> list[DbSpec]:
         entry = catalogue["activities"][activity]
         src = sources[entry["source"]]
         spec = DbSpec(activity, "activity", activity, None, entry["source"], src["licence"], src["attribution"],
-                      mirror_windows=bool(entry.get("mirrorWindows", True)))
+                      mirror_windows=bool(entry.get("mirrorWindows", True)),
+                      augmentation=_augmentation(entry.get("augmentation"), activity))
         for trial in sorted(set(entry["trials"])):
             found = next((source_root / d / f"{trial}.bvh" for d in src["dirs"]
                           if (source_root / d / f"{trial}.bvh").is_file()), None)

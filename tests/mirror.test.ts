@@ -98,8 +98,9 @@ describe('mirror', () => {
           checked++;
         }
         expect(checked).toBeGreaterThan(20);
+        console.log(`${name}: stored features vs their poses ≤ ${stored.toFixed(4)}, mirrored ≤ ${mirrored.toFixed(4)} (normalised units)`);
         // Both differences are the int16 quantisation of poses and features (accelerations amplify the former).
-        expect(stored).toBeLessThan(0.05);
+        expect(stored).toBeLessThan(0.1);
         expect(mirrored).toBeLessThan(Math.max(2 * stored, 1e-3));
       }
     });

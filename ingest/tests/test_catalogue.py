@@ -50,3 +50,51 @@ def test_headyaw_and_pca_dims_options(tmp_path, tiny_bvh):
     assert b.pca_left.shape == (6, 81)
     np.testing.assert_array_equal(a.pose, b.pose)  # poses are world-axis head-relative either way
     assert not np.allclose(a.norm[0][:27], b.norm[0][:27])  # features differ: the head turns (Hips yaw)
+
+
+def test_mirror_windows_and_augmentation_come_from_the_catalogue(tmp_path, tiny_bvh):
+    from ingest.config import DbSpec, IngestError, plan
+    import pytest
+    src = make_source(tmp_path / "mocap", {"cmu/bvh/02_05.bvh": tiny_bvh, "cmu/bvh/06_02.bvh": tiny_bvh})
+    cat = json.loads((Path(__file__).parents[1] / "activities.json").read_text())
+    specs = {s.name: s for s in plan(src, cat)}
+    assert specs["boxing"].mirror_windows is False and specs["basketball"].mirror_windows is True
+    assert specs["basketball"].augmentation == (0.5, 1.0) and specs["boxing"].augmentation is None
+    assert DbSpec("x", "activity", "x", None, "cmu", "", "").mirror_windows is True  # the default
+    run(src, tmp_path / "out")
+    box = mdb.read((tmp_path / "out" / "boxing.cmdb").read_bytes())
+    bb = mdb.read((tmp_path / "out" / "basketball.cmdb").read_bytes())
+    assert box.meta["mirrorWindows"] is False and bb.meta["mirrorWindows"] is True
+    assert box.meta["augmentation"] == list(BuildConfig().augmentation) and bb.meta["augmentation"] == [0.5, 1.0]
+    assert sorted(set(bb.waug.tolist())) == [0.5, 1.0]
+    bad = json.loads(json.dumps(cat))
+    bad["activities"]["basketball"]["augmentation"] = [0.5, -1]
+    with pytest.raises(IngestError, match="augmentation"):
+        plan(src, bad)
+
+
+def test_mirrored_features_are_the_features_of_the_mirrored_capture():
+    # What the reader derives for a mirrored window (src/engine/mirror.ts, here mirrored_features) must be
+    # what featurising the mirrored motion gives: the other hand, x negated, the head's yaw negated.
+    from ingest.build import mirrored_features
+    from ingest.features import fit_normaliser, raw_features, to_feature_frame
+    rng = np.random.default_rng(3)
+    n = 200
+    t = np.arange(9)[None, :, None] / 90.0
+    rel = {side: rng.normal(0, 0.3, (n, 1, 3)) + rng.normal(0, 2.0, (n, 1, 3)) * t + rng.normal(0, 9, (n, 1, 3)) * t * t
+           for side in ("left", "right")}
+    yaw = rng.uniform(-np.pi, np.pi, n)
+    for frame in ("head", "headYaw"):
+        raw = {s: raw_features(to_feature_frame(rel[s], yaw, frame)) for s in rel}
+        norm = {s: fit_normaliser(raw[s], [1.0, 0.5, 0.25]) for s in raw}
+        feats = {s: (raw[s] - norm[s][0]) / norm[s][1] for s in raw}
+        m = np.array([-1.0, 1.0, 1.0])
+        for side, other in (("left", "right"), ("right", "left")):
+            want = (raw_features(to_feature_frame(rel[other] * m, -yaw, frame)) - norm[side][0]) / norm[side][1]
+            got = mirrored_features(feats[other], norm[other], norm[side])
+            np.testing.assert_allclose(got, want, atol=1e-9)
+    # A group weighted 0 has an infinite scale: its mirrored values are 0, like the stored ones.
+    off, sc = norm["left"][0], norm["left"][1].copy()
+    sc[54:] = np.inf
+    got = mirrored_features(feats["right"], norm["right"], (off, sc))
+    assert np.all(got[:, 54:] == 0) and np.all(np.isfinite(got))

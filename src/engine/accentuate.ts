@@ -58,7 +58,7 @@ export interface AccentParams {
 }
 
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
-  kLeft: 24, kRight: 24, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
+  kLeft: 20, kRight: 20, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
   smoothScale: 3, smoothMin: 0.3, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, smoothPredict: true,
 };
 
