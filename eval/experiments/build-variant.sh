@@ -3,6 +3,8 @@
 #   eval/experiments/build-variant.sh NAME FEATURE_FRAME STRIDE W_POS W_VEL W_ACC [AUGMENTATION]
 #   e.g. eval/experiments/build-variant.sh hy-s5 headYaw 5 1 1 1 0.5,1.0,1.5
 # then: node .build/eval/tune.js --motiondb /tmp/cmdb/NAME --grid '{"k":[24]}'   (or npm run eval -- --motiondb …)
+# An activity's own "augmentation" in ingest/activities.json (basketball: 0.5, 1) wins over AUGMENTATION, and its
+# "mirrorWindows" applies as in the shipped build: edit the catalogue to vary those.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 AUG=${7:-0.5,1.0,1.5}
