@@ -145,3 +145,24 @@ describe('charts', () => {
     expect(svg).toContain('s&lt;1&gt;');
   });
 });
+
+describe('the held-out user calibration', () => {
+  it("is the subject's height and the arm span its T-pose would measure: its own chest-to-wrist chain, both sides", async () => {
+    const { userBody } = await import('../eval/runner.ts');
+    const { relativeBoneLengths } = await import('../src/engine/retarget.ts');
+    const { wristsFromArmSpan } = await import('../src/engine/ik/calibration.ts');
+    const { J } = await import('../src/engine/skeleton.ts');
+    const db = loadDatabase(join(__dirname, '..', 'public', 'motiondb', 'basketball.cmdb')).db;
+    for (const subject of [0, 1]) {
+      const body = userBody(db, subject);
+      const h = db.meta.subjects[subject].height;
+      expect(body.height).toBe(h);
+      const r = relativeBoneLengths(db, db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : [])));
+      const chain = [J.leftShoulder, J.leftUpperArm, J.leftLowerArm, J.leftHand, J.rightShoulder, J.rightUpperArm, J.rightLowerArm, J.rightHand];
+      expect(wristsFromArmSpan(body.armSpan, h)).toBeCloseTo(h * chain.reduce((s, j) => s + r[j], 0), 9);
+    }
+    // The two subjects' proportions differ, so the calibration differs by more than the heights do.
+    const a = userBody(db, 0), b = userBody(db, 1);
+    expect(Math.abs(a.armSpan / a.height - b.armSpan / b.height)).toBeGreaterThan(0.02);
+  });
+});
