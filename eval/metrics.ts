@@ -37,6 +37,13 @@ export interface MetricSums {
   jerk: number;
   gtJerk: number;
   jerkFrames: number;
+  /**
+   * Foot skate: Σ over frames t ≥ 1 and both ankles where the ground truth's ankle is planted (PLANTED_*)
+   * of the output's ankle's horizontal speed (m/s), the same of the truth's, and the count.
+   */
+  skate: number;
+  gtSkate: number;
+  skateCount: number;
   /** Σ of solve() wall time (ms) and the frames timed. */
   solveMs: number;
   timedFrames: number;
@@ -47,7 +54,7 @@ export function emptySums(): MetricSums {
     frames: 0, clips: 0, full: 0, upper: 0, lower: 0, leftHand: 0, rightHand: 0,
     perJoint: new Float64Array(JOINT_COUNT),
     corrLeft: 0, corrRight: 0, corrFrames: 0, corrLeftWorld: 0, corrRightWorld: 0,
-    velErr: 0, velFrames: 0, jerk: 0, gtJerk: 0, jerkFrames: 0, solveMs: 0, timedFrames: 0,
+    velErr: 0, velFrames: 0, jerk: 0, gtJerk: 0, jerkFrames: 0, skate: 0, gtSkate: 0, skateCount: 0, solveMs: 0, timedFrames: 0,
   };
 }
 
@@ -80,6 +87,10 @@ export interface Metrics {
   /** Mean jerk magnitude over joints and frames, m/s³ (AGRoL's `pred_jitter` before its /100). */
   jitter: number;
   gtJitter: number;
+  /** Mean horizontal speed of the output's ankles while the truth's are planted, cm/s (foot sliding). */
+  footSkateCmS: number;
+  /** The truth's own ankle speed in those frames (below PLANTED_SPEED by definition). */
+  gtFootSkateCmS: number;
   msPerFrame: number;
   perJointCm: number[];
 }
@@ -104,6 +115,8 @@ export function finalise(s: MetricSums): Metrics {
     mpjveCmS: 100 * div(s.velErr, s.velFrames),
     jitter: div(s.jerk, s.jerkFrames),
     gtJitter: div(s.gtJerk, s.jerkFrames),
+    footSkateCmS: 100 * div(s.skate, s.skateCount),
+    gtFootSkateCmS: 100 * div(s.gtSkate, s.skateCount),
     msPerFrame: div(s.solveMs, s.timedFrames),
     perJointCm: Array.from(s.perJoint, (x) => cm(x)),
   };
@@ -188,6 +201,33 @@ export function jerkSum(pos: ArrayLike<number>, frames: number, fs = EVAL_RATE):
   return [sum, Math.max(0, frames - 3)];
 }
 
+/** A ground-truth ankle counts as planted below this horizontal speed (m/s) and this height (m). */
+export const PLANTED_SPEED = 0.15, PLANTED_HEIGHT = 0.15;
+
+/**
+ * Foot skate of a clip: over frames t ≥ 1 and both ankles, where the truth's ankle moved horizontally slower
+ * than PLANTED_SPEED and stands lower than PLANTED_HEIGHT, the output's ankle's horizontal speed (m/s).
+ * Returns [Σ output speed, Σ truth speed, count]. A pose hung from the headset drags planted feet along with
+ * the head; the truth's do not move.
+ */
+export function footSkateSum(pred: ArrayLike<number>, gt: ArrayLike<number>, frames: number, fs = EVAL_RATE): [number, number, number] {
+  let sum = 0, gtSum = 0, n = 0;
+  for (let t = 1; t < frames; t++) {
+    const o = t * POSE_FLOATS, p = o - POSE_FLOATS;
+    for (const j of [J.leftFoot, J.rightFoot]) {
+      const i = 3 * j;
+      const gx = gt[o + i] - gt[p + i], gz = gt[o + i + 2] - gt[p + i + 2];
+      const gs = Math.sqrt(gx * gx + gz * gz) * fs;
+      if (!(gs < PLANTED_SPEED && gt[o + i + 1] < PLANTED_HEIGHT)) continue;
+      const px = pred[o + i] - pred[p + i], pz = pred[o + i + 2] - pred[p + i + 2];
+      sum += Math.sqrt(px * px + pz * pz) * fs;
+      gtSum += gs;
+      n++;
+    }
+  }
+  return [sum, gtSum, n];
+}
+
 function handSeries(pose: ArrayLike<number>, frames: number, joint: number, head: ArrayLike<number> | null, out: Float64Array): Float64Array {
   for (let t = 0; t < frames; t++) {
     for (let k = 0; k < 3; k++) {
@@ -234,6 +274,7 @@ export function clipSums(pred: ArrayLike<number>, gt: ArrayLike<number>, frames:
   const [pj, n] = jerkSum(pred, frames);
   const [gj] = jerkSum(gt, frames);
   s.jerk = pj; s.gtJerk = gj; s.jerkFrames = n;
+  [s.skate, s.gtSkate, s.skateCount] = footSkateSum(pred, gt, frames);
   s.solveMs = solveMs;
   s.timedFrames = frames;
   return s;

@@ -1,7 +1,7 @@
 // The evaluation metrics on synthetic cases with known answers.
 import { describe, expect, it } from 'vitest';
 import {
-  axisMeanCorrelation, clipSums, emptySums, finalise, jerkSum, mergeSums, pearson, standardDeviation, velocityErrorSum,
+  axisMeanCorrelation, clipSums, emptySums, finalise, jerkSum, footSkateSum, mergeSums, pearson, standardDeviation, velocityErrorSum,
 } from '../eval/metrics.ts';
 import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
 
@@ -126,6 +126,41 @@ describe('velocity error and jitter', () => {
     // Joint j's jerk is 6·(1 + 0.1·j) (× 2 for the prediction); the mean over j = 0…20 is 6·2.
     expect(m.gtJitter).toBeCloseTo(12, 2);
     expect(m.jitter).toBeCloseTo(24, 2);
+  });
+});
+
+describe('foot skate', () => {
+  /** Ankles at height 0.08 m; the truth's stand still for the first half and walk at 1 m/s after. */
+  const walk = (frames: number, predSlide: number) => {
+    const gt = new Float64Array(frames * POSE_FLOATS), pred = new Float64Array(frames * POSE_FLOATS);
+    for (let k = 0; k < frames; k++) {
+      const moving = k >= frames / 2 ? (k - frames / 2) / 90 : 0;
+      for (const j of [J.leftFoot, J.rightFoot]) {
+        const o = k * POSE_FLOATS + 3 * j;
+        gt[o] = moving; gt[o + 1] = 0.08; gt[o + 2] = j === J.leftFoot ? -0.1 : 0.1;
+        pred[o] = gt[o] + predSlide * 0.6 * k / 90; pred[o + 1] = 0.08; pred[o + 2] = gt[o + 2] + predSlide * 0.8 * k / 90;
+      }
+    }
+    return { gt, pred };
+  };
+
+  it('an output ankle sliding at 0.5 m/s while the truth stands gives 50 cm/s; one that stays put gives the truth\'s 0', () => {
+    const { gt, pred } = walk(180, 0.5);
+    const [sum, gtSum, n] = footSkateSum(pred, gt, 180);
+    // Planted: frames 1 … 90 (the step at frame 90 is still 0 speed), both ankles.
+    expect(n).toBe(2 * 90);
+    expect((100 * sum) / n).toBeCloseTo(50, 6);
+    expect(gtSum).toBe(0);
+    expect(finalise(clipSums(pred, gt, 180)).footSkateCmS).toBeCloseTo(50, 6);
+    const still = walk(180, 0);
+    expect(finalise(clipSums(still.pred, still.gt, 180)).footSkateCmS).toBeCloseTo(0, 9);
+  });
+
+  it('counts no frame where the truth\'s ankle moves or is off the floor', () => {
+    const { gt, pred } = walk(180, 0.5);
+    for (let k = 0; k < 180; k++) for (const j of [J.leftFoot, J.rightFoot]) gt[k * POSE_FLOATS + 3 * j + 1] = 0.4; // a jump
+    expect(footSkateSum(pred, gt, 180)[2]).toBe(0);
+    expect(finalise(clipSums(pred, gt, 180)).footSkateCmS).toBeNaN();
   });
 });
 
