@@ -138,10 +138,10 @@ export function markdown(r: EvalResult, dbs: readonly EvalDatabase[], command: s
     L.push('');
   }
   L.push('## Databases', '');
-  L.push('| database | activity | trials | subjects (height m) | clips | frames | windows | stride | feature frame |', '|---|---|---|---|---|---|---|---|---|');
+  L.push('| database | activity | trials | subjects (height m) | clips | frames | windows searched (stored) | speeds | stride | feature frame |', '|---|---|---|---|---|---|---|---|---|---|');
   for (const d of dbs) {
     const m = d.db.meta;
-    L.push(`| ${d.name} | ${d.activity} | ${new Set(m.clips.map((c) => c.trial)).size} | ${m.subjects.map((s) => `${s.id} (${s.height})`).join(', ')} | ${m.clips.length} | ${d.db.frames} | ${d.db.windows} | ${m.strideFrames} | ${m.featureFrame} |`);
+    L.push(`| ${d.name} | ${d.activity} | ${new Set(m.clips.map((c) => c.trial)).size} | ${m.subjects.map((s) => `${s.id} (${s.height})`).join(', ')} | ${m.clips.length} | ${d.db.frames} | ${d.db.windows} (${m.windows}${m.mirrorWindows ? ', mirrored at load' : ''}) | ${m.augmentation.join(', ')} | ${m.strideFrames} | ${m.featureFrame} |`);
   }
   L.push('');
   L.push('## Parameters', '', '```json', JSON.stringify(r.params, (_k, v) => (v === Infinity ? 'Infinity' : v)), '```', '');
