@@ -220,6 +220,36 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(predictive).toBeLessThan(plain);
   });
 
+  it('predicting the legs in the world (smoothLegsInWorld) follows a held-out subject\'s legs more closely', () => {
+    const db = load('running');
+    // Leave subject 09 out, replay it against subject 02's windows (the cross-subject case it was made for).
+    const held = db.meta.subjects.findIndex((s) => s.id === '09');
+    const keep = new Uint8Array(db.windows);
+    for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === held ? 0 : 1;
+    const legErr = (smoothLegsInWorld: boolean) => {
+      const engine = createEngine(db, { params: { smoothLegsInWorld } });
+      engine.keepWindows(keep);
+      const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), truth = new Float32Array(POSE_FLOATS);
+      let sum = 0, n = 0;
+      db.meta.clips.forEach((c, clip) => {
+        if (c.subject !== held) return;
+        engine.reset();
+        engine.setBody({ height: db.meta.subjects[held].height, armSpan: 0 });
+        for (let f = 0; f < c.frames; f++) {
+          clipInputFrame(db, clip, f, input);
+          engine.solve(input, out);
+          clipWorldPose(db, clip, f, truth);
+          for (const j of [J.leftLowerLeg, J.leftFoot, J.rightLowerLeg, J.rightFoot]) {
+            sum += Math.hypot(out[3 * j] - truth[3 * j], out[3 * j + 1] - truth[3 * j + 1], out[3 * j + 2] - truth[3 * j + 2]); n++;
+          }
+        }
+      });
+      return sum / n;
+    };
+    const headRelative = legErr(false), world = legErr(true);
+    expect(world).toBeLessThan(headRelative - 0.005);
+  });
+
   it('parameters given at construction are clamped like live ones (k within the scratch arrays)', () => {
     const db = load('boxing');
     const engine = createEngine(db, { params: { kLeft: 500, kRight: 0, strength: 7 } });

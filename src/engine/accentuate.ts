@@ -21,6 +21,9 @@ import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './
 import { twoBone } from './ik/two-bone.ts';
 import { wristsFromArmSpan } from './ik/calibration.ts';
 
+/** The joints smoothLegsInWorld predicts in the world. Not the hips and thighs: the bones are rebuilt from the
+ * hips, so moving the hips with the legs would only translate the body, which is then hung from the head. */
+const WORLD_LEG_JOINTS = Int8Array.from([J.leftLowerLeg, J.leftFoot, J.leftToes, J.rightLowerLeg, J.rightFoot, J.rightToes]);
 const ARM_BONES = [J.leftShoulder, J.leftUpperArm, J.leftLowerArm, J.leftHand, J.rightShoulder, J.rightUpperArm, J.rightLowerArm, J.rightHand];
 
 export interface AccentParams {
@@ -55,11 +58,17 @@ export interface AccentParams {
   floorContact: boolean;
   /** Smoothing predicts with the matched clips' own motion before it averages (see alignAndBlend). */
   smoothPredict: boolean;
+  /**
+   * With smoothPredict: the knees, ankles and toes are predicted in the world — they move as the matched
+   * clips' legs move in their world, less the user's head motion — so a foot the clip keeps planted stays
+   * planted while the user's head sways (the rest of the body hangs from the head).
+   */
+  smoothLegsInWorld: boolean;
 }
 
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
   kLeft: 20, kRight: 20, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
-  smoothScale: 3, smoothMin: 0.3, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, smoothPredict: true,
+  smoothScale: 3, smoothMin: 0.2, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, smoothPredict: true, smoothLegsInWorld: true,
 };
 
 /** A frame's profile, in ms, when `profile` is on: featurise, search, align + blend, the rest. */
@@ -156,6 +165,9 @@ export class Accentuator implements PoseSolver {
   /** cos and sin of the smallest hinge angle allowed. */
   private readonly hingeLimit = new Float64Array(2);
   private readonly lastHead = new Float64Array(3);
+  private hasHead = false;
+  /** The input head's displacement since the last frame (m), for smoothLegsInWorld. */
+  private readonly headStep = new Float64Array(3);
 
   constructor(db: MotionDatabase, opts: AccentuatorOptions) {
     this.db = db;
@@ -257,6 +269,7 @@ export class Accentuator implements PoseSolver {
     this.opts.ik.reset();
     this.hasSmoothed = false;
     this.hasLastGood = false;
+    this.hasHead = false;
     this.f[F_FALLBACK] = 0;
     this.f[F_LAST_TIME] = NaN;
   }
@@ -290,13 +303,17 @@ export class Accentuator implements PoseSolver {
   private beginFrame(input: Float64Array): void {
     const hx = input[IN_HEAD_POS], hy = input[IN_HEAD_POS + 1], hz = input[IN_HEAD_POS + 2];
     const headOk = Number.isFinite(hx) && Number.isFinite(hy) && Number.isFinite(hz) && Math.abs(hx) + Math.abs(hy) + Math.abs(hz) < 1e4;
+    this.headStep[0] = 0; this.headStep[1] = 0; this.headStep[2] = 0;
     if (headOk) {
       const dx = hx - this.lastHead[0], dy = hy - this.lastHead[1], dz = hz - this.lastHead[2];
       if (this.hasLastGood && dx * dx + dy * dy + dz * dz > TELEPORT_METRES * TELEPORT_METRES) {
         this.featuriser.reset();
         this.hasSmoothed = false;
+      } else if (this.hasHead) {
+        this.headStep[0] = dx; this.headStep[1] = dy; this.headStep[2] = dz;
       }
       this.lastHead[0] = hx; this.lastHead[1] = hy; this.lastHead[2] = hz;
+      this.hasHead = true;
     }
     const f = this.f;
     const time = input[IN_TIME];
@@ -384,7 +401,16 @@ export class Accentuator implements PoseSolver {
       // still between frames and so lags a fast motion; this one lags only where the database's motion
       // and the user's differ.
       const steps = this.f[F_DT] * 90;
-      if (this.hasSmoothed) for (let i = 0; i < POSE_FLOATS; i++) this.smoothed[i] += this.motion[i] * steps;
+      if (this.hasSmoothed) {
+        for (let i = 0; i < POSE_FLOATS; i++) this.smoothed[i] += this.motion[i] * steps;
+        // The legs' motion includes the clips' own head motion (motionAhead); the user's is taken off here.
+        if (P.smoothLegsInWorld) {
+          for (let k = 0; k < WORLD_LEG_JOINTS.length; k++) {
+            const i = 3 * WORLD_LEG_JOINTS[k];
+            this.smoothed[i] -= this.headStep[0]; this.smoothed[i + 1] -= this.headStep[1]; this.smoothed[i + 2] -= this.headStep[2];
+          }
+        }
+      }
       blendPoses(this.candidateMotion[0], this.weights[0], nl, this.candidateMotion[1], this.weights[1], nr, this.motion);
     }
     if (!this.hasSmoothed || !P.smooth) { this.smoothed.set(this.blended); this.hasSmoothed = true; }
@@ -393,7 +419,8 @@ export class Accentuator implements PoseSolver {
 
   /**
    * this.ahead = how window w's pose moves over the next 90 Hz frame in its own clip, at the window's
-   * speed factor (a 1.5× window moves 1.5 frames on), in the database's axes.
+   * speed factor (a 1.5× window moves 1.5 frames on), in the database's axes; with smoothLegsInWorld the
+   * legs' entries are their motion in the clip's world.
    */
   private motionAhead(w: number, row: number): void {
     const clip = this.db.meta.clips[this.db.windowClip[w]];
@@ -403,6 +430,14 @@ export class Accentuator implements PoseSolver {
     const r0 = Math.floor(t), r1 = Math.min(r0 + 1, last), a = t - r0;
     const p = this.db.poses, o0 = r0 * POSE_FLOATS, o1 = r1 * POSE_FLOATS, o = row * POSE_FLOATS;
     for (let i = 0; i < POSE_FLOATS; i++) this.ahead[i] = p[o0 + i] + a * (p[o1 + i] - p[o0 + i]) - p[o + i];
+    if (this.params.smoothLegsInWorld) {
+      // Poses are head-relative: a leg's motion in the clip's world is its pose motion plus the clip head's.
+      const hd = this.db.head;
+      for (let c = 0; c < 3; c++) {
+        const dh = hd[r0 * 7 + c] + a * (hd[r1 * 7 + c] - hd[r0 * 7 + c]) - hd[row * 7 + c];
+        for (let k = 0; k < WORLD_LEG_JOINTS.length; k++) this.ahead[3 * WORLD_LEG_JOINTS[k] + c] += dh;
+      }
+    }
   }
 
   /** Nothing close in the database: glide over to the IK pose, and back when matches return. */
