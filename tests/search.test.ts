@@ -366,3 +366,25 @@ describe('build', () => {
     expect(buildIndex(DEFAULT_BACKEND, folds[0].db).exact).toBe(true);
   });
 });
+
+describe('flat-kdtree warm start', () => {
+  it('stays exact over query sequences that jump, repeat, shrink and grow k and cross a threshold', () => {
+    const s = syntheticDatabase({ seed: 11, clips: 6, seconds: 8, stride: 4 });
+    const f = holdOut(s, 2);
+    const brute = buildIndex('brute', f.db, { rowMap: f.rowMap });
+    const tree = buildIndex('flat-kdtree', f.db, { rowMap: f.rowMap });
+    const rng = makeRng(5);
+    const qs = f.queries;
+    const cut = run(brute, qs[0], 12).dist[6];
+    for (let step = 0; step < 300; step++) {
+      // Mostly the next query (a frame later), sometimes a jump to any query, sometimes the same one again.
+      const u = rng();
+      const q = qs[u < 0.6 ? step % qs.length : u < 0.8 ? Math.floor(rng() * qs.length) : Math.max(0, (step - 1) % qs.length)];
+      const k = [10, 3, 12, 1, 20][step % 5];
+      const maxDist = step % 7 === 0 ? cut : Infinity;
+      const want = run(brute, q, k, maxDist), got = run(tree, q, k, maxDist);
+      expect(got.rows).toEqual(want.rows);
+      expect(got.dist).toEqual(want.dist);
+    }
+  });
+});

@@ -19,7 +19,7 @@
 import type { HandFeatures } from '../dbtypes.ts';
 import type { KnnIndex, SearchOptions } from './index-types.ts';
 import { KnnHeap, R_BOUND, R_IN, R_LB } from './heap.ts';
-import { sqDistWithin } from './distance.ts';
+import { sqDist, sqDistWithin } from './distance.ts';
 import { buildProjection, projectInto, roundingMargin, type Projection } from './pca.ts';
 import { buildFlatTree } from './flat-tree.ts';
 import { candidatesOf, checkFeatures, pcaDimsOf, rowMapOf } from './common.ts';
@@ -148,19 +148,38 @@ export function buildFlatKdTree(features: HandFeatures, options?: SearchOptions)
   // The exact heap's R_LB is its k-th best full distance mapped to the lower-bound space (+ margin).
   const margin = roundingMargin(proj);
   const heap = new KnnHeap(16, margin), cand = new KnnHeap(C, margin);
+  // Warm start (exact mode): the last query's result rows, and each row's tree position. Consecutive
+  // frames' queries are close, so the last k rows' distances to the new query bound its k-th nearest
+  // tightly from the start, and the traversal prunes from the first node. Still exact: those k rows exist,
+  // so the k nearest lie within the largest of their distances.
+  const posOf = new Int32Array(n);
+  for (let i = 0; i < n; i++) posOf[ids[i]] = i;
+  let last = new Int32Array(16), lastCount = 0;
 
   return {
     backend: 'flat-kdtree', rows: n, exact,
     query(q, k, maxDist, outRows, outDist) {
       if (!heap.start(k, n, maxDist)) return 0;
       projectInto(proj, q, 0, scratch, state.qp);
-      if (exact) traverse(state, q, heap, cand);
-      else {
+      if (exact) {
+        const kk = heap.capacity, reg = heap.reg;
+        if (lastCount >= kk) {
+          let worst = 0;
+          for (let m = 0; m < kk; m++) { sqDist(q, full, posOf[last[m]] * dims, dims, reg); if (reg[R_IN] > worst) worst = reg[R_IN]; }
+          reg[R_IN] = worst;
+          heap.tighten();
+        }
+        traverse(state, q, heap, cand);
+        // Remember this result (tree row ids, nearest first once emitted) for the next query.
+        if (last.length < heap.size) last = new Int32Array(heap.size); // only when k grows
+      } else {
         cand.startLowerBound(Math.min(Math.max(C, heap.capacity), n), maxDist);
         traverse(state, q, null, cand);
         rerank(cand, q, full, dims, ids, heap);
       }
-      return heap.emit(maxDist, rowMap, outRows, outDist);
+      const found = heap.emit(maxDist, rowMap, outRows, outDist);
+      if (exact) { for (let m = 0; m < heap.size; m++) last[m] = heap.row[m]; lastCount = heap.size; }
+      return found;
     },
   };
 }

@@ -72,6 +72,15 @@ export class KnnHeap {
     else { const m = Math.sqrt(b) + reg[R_MARGIN]; reg[R_LB] = m * m; }
   }
 
+  /**
+   * Lower the bound to reg[R_IN] (a squared distance) if that is tighter: the caller knows k rows within
+   * it (a warm start), so the k nearest are within it too. Rows at exactly the bound still enter.
+   */
+  tighten(): void {
+    const reg = this.reg;
+    if (reg[R_IN] < reg[R_BOUND]) { reg[R_BOUND] = reg[R_IN]; this.updateBound(); }
+  }
+
   /** Offer (reg[R_IN], r); kept if it beats the current bound (ties broken by the lower row). */
   push(r: number): void {
     const reg = this.reg, d = reg[R_IN];
