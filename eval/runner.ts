@@ -8,8 +8,8 @@ import type { PoseSolver } from '../src/engine/types.ts';
 import { createEngine, type EngineSession, type SessionParams } from '../src/engine/session.ts';
 import { DEFAULT_ACCENT_PARAMS, type AccentParams } from '../src/engine/accentuate.ts';
 import { IkSolver } from '../src/engine/ik/index.ts';
-import { J, POSE_FLOATS } from '../src/engine/skeleton.ts';
-import { relativeBoneLengths } from '../src/engine/retarget.ts';
+import { POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { relativeBoneLengths, wristSpan } from '../src/engine/retarget.ts';
 import { armSpanFromWrists } from '../src/engine/ik/calibration.ts';
 import type { BodyCalibration } from '../src/engine/types.ts';
 import { clipSums, emptySums, finalise, mergeSums, standardDeviation, type MetricSums, type Metrics } from './metrics.ts';
@@ -173,7 +173,6 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
     if (!act.databases.includes(task.searched.name)) act.databases.push(task.searched.name);
     const p = (act.protocols[protocol] ??= { split: fold.split, folds: 0, frames: 0 });
     p.folds++;
-    const heights = task.database.db.meta.subjects;
     const recs = fold.segments.map((seg) => recordSegment(task.database.db, { ...seg, end: Math.min(seg.end, seg.start + maxFrames) }));
     const frames = recs.reduce((n, r) => n + r.frames, 0);
     p.frames += frames;
@@ -268,7 +267,6 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
   };
 }
 
-
 /**
  * The held-out user's calibration, as the app takes it before a session: standing height, and the arm
  * span from the wrists of a T-pose — here the subject's own chest-to-wrist bone chain, both sides, measured
@@ -277,8 +275,6 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
 export function userBody(db: MotionDatabase, subject: number): BodyCalibration {
   const height = db.meta.subjects[subject]?.height ?? 1.7;
   const clips = db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : []));
-  const r = relativeBoneLengths(db, clips);
-  const wrists = height * (r[J.leftShoulder] + r[J.leftUpperArm] + r[J.leftLowerArm] + r[J.leftHand]
-    + r[J.rightShoulder] + r[J.rightUpperArm] + r[J.rightLowerArm] + r[J.rightHand]);
+  const wrists = height * wristSpan(relativeBoneLengths(db, clips));
   return { height, armSpan: wrists > 0 ? armSpanFromWrists(wrists, height) : 0 };
 }

@@ -14,7 +14,7 @@ import { alignmentWeights, kovarYaw, rotateYaw } from './align.ts';
 import { blendPoses, inverseDistanceWeights } from './blend.ts';
 import { ewmaStep, matchWeight, MW_DIST, MW_MIN, MW_SCALE, MW_STEPS, MW_STEP_WEIGHT, MW_WEIGHT } from './smooth.ts';
 import {
-  clipsKept, enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo,
+  clipsKept, enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo, wristSpan,
 } from './retarget.ts';
 import { windowHeadHeights, withHeadHeight } from './head-height.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
@@ -24,7 +24,8 @@ import { wristsFromArmSpan } from './ik/calibration.ts';
 /** The joints smoothLegsInWorld predicts in the world. Not the hips and thighs: the bones are rebuilt from the
  * hips, so moving the hips with the legs would only translate the body, which is then hung from the head. */
 const WORLD_LEG_JOINTS = Int8Array.from([J.leftLowerLeg, J.leftFoot, J.leftToes, J.rightLowerLeg, J.rightFoot, J.rightToes]);
-const ARM_BONES = [J.leftShoulder, J.leftUpperArm, J.leftLowerArm, J.leftHand, J.rightShoulder, J.rightUpperArm, J.rightLowerArm, J.rightHand];
+/** The bones a calibrated arm span sets: chest to wrist, both arms. */
+const ARM_BONES = [...LEFT_ARM, ...RIGHT_ARM];
 
 export interface AccentParams {
   kLeft: number;
@@ -227,8 +228,7 @@ export class Accentuator implements PoseSolver {
     this.f[F_TO_DB] = this.refHeight / h;
     if (!(this.body.armSpan > 0)) return;
     // Chest → wrist along the arm, as a fraction of height (the T-pose's half wrist distance).
-    const dbReach = 0.5 * (r[J.leftShoulder] + r[J.leftUpperArm] + r[J.leftLowerArm] + r[J.leftHand]
-      + r[J.rightShoulder] + r[J.rightUpperArm] + r[J.rightLowerArm] + r[J.rightHand]);
+    const dbReach = wristSpan(r) / 2;
     const userReach = wristsFromArmSpan(this.body.armSpan, h) / (2 * h);
     if (!(dbReach > 0 && userReach > 0)) return;
     const k = userReach / dbReach;

@@ -35,26 +35,26 @@ export function mirrorPose(src: ArrayLike<number>, srcOff: number, dst: Float32A
  * are the mirrored right hand's), appended after n original rows of `to`. Feature dimensions are
  * interleaved xyz (docs/motiondb-format.md), so every third one, from 0, is an x.
  */
-function mirroredHand(to: HandFeatures, from: HandFeatures, sources: Int32Array): HandFeatures {
-  const n = to.n, m = sources.length, d = to.dims, p = to.pcaDims;
-  const features = new Float32Array((n + m) * d);
+function mirroredHand(to: HandFeatures, from: HandFeatures): HandFeatures {
+  const n = to.n, d = to.dims, p = to.pcaDims;
+  const features = new Float32Array(2 * n * d);
   features.set(to.features.subarray(0, n * d));
-  for (let k = 0; k < m; k++) {
-    const w = sources[k];
+  for (let w = 0; w < n; w++) {
     for (let i = 0; i < d; i++) {
       const sign = i % 3 === 0 ? -1 : 1;
       const raw = sign * (from.features[w * d + i] * from.scale[i] + from.offset[i]);
       // An infinite scale is a group weighted 0: its values are 0 whatever the raw feature is.
-      features[(n + k) * d + i] = Number.isFinite(to.scale[i]) ? (raw - to.offset[i]) / to.scale[i] : 0;
+      features[(n + w) * d + i] = Number.isFinite(to.scale[i]) ? (raw - to.offset[i]) / to.scale[i] : 0;
     }
   }
-  // The new rows are projected on the stored basis: the search's bounds hold for any orthonormal basis.
-  const projected = new Float32Array((n + m) * p);
+  // The new rows are projected on the stored basis: the search's bounds hold for any orthonormal basis (and
+  // the ingest fitted it to the mirrored rows too).
+  const projected = new Float32Array(2 * n * p);
   projected.set(to.projected.subarray(0, n * p));
-  for (let w = n; w < n + m; w++) {
+  for (let w = n; w < 2 * n; w++) {
     projectPca(features.subarray(w * d, (w + 1) * d), to.pcaMean, to.pcaComponents, p, projected.subarray(w * p, (w + 1) * p));
   }
-  return { ...to, n: n + m, features, projected };
+  return { ...to, n: 2 * n, features, projected };
 }
 
 /**
@@ -62,8 +62,7 @@ function mirroredHand(to: HandFeatures, from: HandFeatures, sources: Int32Array)
  * captured frame's mirrored pose and head frame after the F captured frames (rows F … 2F − 1).
  */
 export function withMirroredWindows(db: MotionDatabase): MotionDatabase {
-  const sources = Int32Array.from({ length: db.windows }, (_, w) => w);
-  const n = db.windows, m = sources.length, f = db.frames;
+  const n = db.windows, f = db.frames;
   const poses = new Float32Array(2 * f * POSE_FLOATS);
   poses.set(db.poses.subarray(0, f * POSE_FLOATS));
   for (let r = 0; r < f; r++) mirrorPose(db.poses, r * POSE_FLOATS, poses, (f + r) * POSE_FLOATS);
@@ -75,22 +74,22 @@ export function withMirroredWindows(db: MotionDatabase): MotionDatabase {
     head[d] = -hd[s]; head[d + 1] = hd[s + 1]; head[d + 2] = hd[s + 2];
     head[d + 3] = hd[s + 3]; head[d + 4] = -hd[s + 4]; head[d + 5] = -hd[s + 5]; head[d + 6] = hd[s + 6];
   }
-  const extend = <T extends Int32Array | Float32Array>(a: T, add = 0): T => {
-    const out = new (a.constructor as new (len: number) => T)(n + m);
+  const twice = <T extends Int32Array | Float32Array>(a: T, add = 0): T => {
+    const out = new (a.constructor as new (len: number) => T)(2 * n);
     out.set(a.subarray(0, n));
-    for (let k = 0; k < m; k++) out[n + k] = a[sources[k]] + add;
+    for (let w = 0; w < n; w++) out[n + w] = a[w] + add;
     return out;
   };
   return {
     ...db,
-    windows: n + m,
-    left: mirroredHand(db.left, db.right, sources),
-    right: mirroredHand(db.right, db.left, sources),
-    windowSubject: extend(db.windowSubject),
-    windowClip: extend(db.windowClip),
-    windowFrame: extend(db.windowFrame),
-    windowAug: extend(db.windowAug),
-    windowRow: extend(db.windowRow, f),
+    windows: 2 * n,
+    left: mirroredHand(db.left, db.right),
+    right: mirroredHand(db.right, db.left),
+    windowSubject: twice(db.windowSubject),
+    windowClip: twice(db.windowClip),
+    windowFrame: twice(db.windowFrame),
+    windowAug: twice(db.windowAug),
+    windowRow: twice(db.windowRow, f),
     poses,
     head,
   };

@@ -1,6 +1,6 @@
 // Fitting a blended database pose to the user's body (paper 3.1.4, last step): bone lengths scaled to
 // the user's height, the pose hung under the headset, joint angles limited.
-import { JOINT_COUNT, PARENTS, POSE_FLOATS, J } from './skeleton.ts';
+import { JOINT_COUNT, LEFT_ARM, PARENTS, POSE_FLOATS, RIGHT_ARM, J } from './skeleton.ts';
 import type { MotionDatabase } from './dbtypes.ts';
 
 /** The clips with the given indices (all when null): what the engine may learn proportions from. */
@@ -43,6 +43,14 @@ export function relativeBoneLengths(db: MotionDatabase, clips: ArrayLike<number>
   }
   if (frames > 0) for (let j = 0; j < JOINT_COUNT; j++) sum[j] /= frames;
   return sum;
+}
+
+/** The chest-to-wrist chain of both arms, in the units of `lengths` (a T-pose's wrist-to-wrist distance). */
+export function wristSpan(lengths: ArrayLike<number>): number {
+  let s = 0;
+  for (const j of LEFT_ARM) s += lengths[j];
+  for (const j of RIGHT_ARM) s += lengths[j];
+  return s;
 }
 
 /** The database's reference height: the frame-weighted mean of its subjects' heights. */
