@@ -406,7 +406,7 @@ export class App {
       this.note(`calibrated arm span ${d.armSpan.toFixed(2)} m`);
       this.panelDirty();
     } else if (d.state === 'timeout') {
-      this.note('arm span not measured: no T-pose held within 10 s (press Calibrate to try again)');
+      this.note(`arm span not measured: no T-pose held within ${d.timeoutSeconds} s (press Calibrate to try again)`);
     } else return;
     d.state = 'idle';
   }

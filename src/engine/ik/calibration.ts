@@ -107,7 +107,7 @@ export class TPoseSpanDetector {
   /** Fingertip-to-fingertip span in metres once state is 'done'. */
   armSpan = 0;
 
-  constructor(private readonly holdSeconds = 0.5, private readonly timeoutSeconds = 10, capacity = 256) {
+  constructor(private readonly holdSeconds = 0.5, readonly timeoutSeconds = 10, capacity = 256) {
     this.dist = new Float64Array(capacity);
   }
 
