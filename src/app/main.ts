@@ -1,11 +1,14 @@
 // Page entry (index.html). Reads the URL switches, installs the emulator first when asked (it must
-// own navigator.xr before three.js looks at it), then starts the app and publishes the test hooks.
+// own navigator.xr before three.js looks at it), builds the core and runs the page mode the URL picks,
+// then publishes the test hooks.
 //   ?emulate=1    an emulated Meta Quest 3 (IWER) with keyboard/mouse control, so Enter VR works here
 //   ?spectator=1  third-person view of the avatars another tab of this browser is drawing
 //   ?db=NAME      start with that database (default: boxing)
 //   ?fps=N        ask the headset for N Hz when it offers it (default: 90, the databases' rate)
 //   ?aa=0         no antialiasing (software-rendered test browsers)
-import { App } from './app.ts';
+import { Core } from './core/core.ts';
+import { PlayMode } from './modes/play.ts';
+import { SpectateMode } from './modes/spectate.ts';
 import type { EmulatorDriver } from './emulate.ts';
 
 const params = new URLSearchParams(location.search);
@@ -24,27 +27,23 @@ async function main(): Promise<void> {
     (window as unknown as { __iwerDevice: unknown }).__iwerDevice = device;
   }
   document.body.classList.toggle('spectator', spectator);
-  const app = new App({
-    container: $('app')!,
-    spectator,
-    emulator,
-    fps: Number(params.get('fps') ?? 0) || 0,
-    db: params.get('db'),
-    antialias: params.get('aa') !== '0',
-    dom: { enterVr: $<HTMLButtonElement>('enter-vr'), status: $('status'), debug: $('debug'), licence: $('licence') },
-  });
+  const core = new Core($('app')!,
+    { enterVr: $<HTMLButtonElement>('enter-vr'), status: $('status'), debug: $('debug'), licence: $('licence') },
+    { antialias: params.get('aa') !== '0', xr: !spectator });
+  const play = spectator ? null : new PlayMode(core, { emulator, fps: Number(params.get('fps') ?? 0) || 0, db: params.get('db') });
+  const mode = play ?? new SpectateMode(core);
   // Test hooks: the live state object and read-only views, plus the two recovery hooks.
   (window as unknown as { __coolmoves: unknown }).__coolmoves = {
-    state: app.state,
-    snapshot: () => app.snapshot(),
-    panelItems: () => app.panelItems(),
-    panelPoint: (id: string, u: number) => app.panelPoint(id, u),
-    mirrorRects: () => app.mirrorRects(),
-    crashWorker: () => app.crashWorker(),
-    killWorker: () => app.killWorker(),
+    state: core.state,
+    snapshot: () => core.snapshot(),
+    panelItems: () => core.stage.panelItems(),
+    panelPoint: (id: string, u: number) => core.stage.panelPoint(id, u),
+    mirrorRects: () => core.stage.mirrorRects(),
+    crashWorker: () => play?.crashWorker(),
+    killWorker: () => play?.killWorker(),
     determinismProbe: (url: string, clip: number, frames: number) => import('./determinism-probe.ts').then((m) => m.determinismProbe(url, clip, frames)),
   };
-  await app.start();
+  await core.run(mode);
 }
 
 main().catch((e) => {

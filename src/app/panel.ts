@@ -20,10 +20,20 @@ export interface PanelItem {
 
 export interface StatusLine { text: string; tone: 'ok' | 'info' | 'warn' | 'error' }
 
+/**
+ * A row of buttons a mode adds below the built-in controls (e.g. the relay's Share button, a Record
+ * button): a caption and its buttons. Their ids reach the mode's activate() like every other item.
+ */
+export interface PanelRow {
+  label: string;
+  items: Array<{ id: string; label: string; active?: boolean; enabled?: boolean }>;
+}
+
 export interface PanelView {
   settings: Settings;
   databases: DbEntry[];
-  status: StatusLine[];
+  /** The modes' own rows, after Calibrate. */
+  rows?: PanelRow[];
 }
 
 export interface PanelHit {
@@ -53,6 +63,7 @@ export class Panel {
   private readonly texture: THREE.CanvasTexture;
   private readonly hover: Record<PanelHand, string | null> = { left: null, right: null, mouse: null };
   private view: PanelView | null = null;
+  private status: StatusLine[] = [];
   private dirty = true;
 
   constructor(widthM = 0.5) {
@@ -79,6 +90,9 @@ export class Panel {
 
   setView(view: PanelView): void { this.view = view; this.dirty = true; }
 
+  /** The status lines drawn under the controls. */
+  setStatus(status: StatusLine[]): void { this.status = status; this.dirty = true; }
+
   setHover(hand: PanelHand, id: string | null): void {
     if (this.hover[hand] !== id) { this.hover[hand] = id; this.dirty = true; }
   }
@@ -90,7 +104,7 @@ export class Panel {
     if (!this.dirty || !this.view) return;
     this.dirty = false;
     this.items = layout(this.view);
-    draw(this.ctx, this.view, this.items, this.hover);
+    draw(this.ctx, this.view, this.status, this.items, this.hover);
     this.texture.needsUpdate = true;
   }
 
@@ -171,6 +185,13 @@ function layout(view: PanelView): PanelItem[] {
   items.push({ id: 'slider:strength', label: 'strength', x: M, y, w: W, h: 56, kind: 'slider', active: false, enabled: true });
   y += 56 + 24;
   button('calibrate', 'Calibrate: stand straight, press, then hold a T-pose', M, y, W, 66, false);
+  y += 66;
+  for (const r of view.rows ?? []) {
+    y += 46;
+    const gap = 12, n = Math.max(1, r.items.length), w = (W - gap * (n - 1)) / n;
+    r.items.forEach((it, i) => button(it.id, it.label, M + i * (w + gap), y, w, 56, it.active ?? false, it.enabled ?? true));
+    y += 56;
+  }
   return items;
 }
 
@@ -178,7 +199,7 @@ function layout(view: PanelView): PanelItem[] {
 
 const TONE: Record<StatusLine['tone'], string> = { ok: '#9be29b', info: '#d8d8d8', warn: '#ffd27a', error: '#ff7b7b' };
 
-function draw(ctx: CanvasRenderingContext2D, view: PanelView, items: PanelItem[], hover: Record<PanelHand, string | null>): void {
+function draw(ctx: CanvasRenderingContext2D, view: PanelView, status: StatusLine[], items: PanelItem[], hover: Record<PanelHand, string | null>): void {
   const s = view.settings;
   ctx.fillStyle = '#1b1f27';
   ctx.fillRect(0, 0, PX_W, PX_H);
@@ -229,14 +250,19 @@ function draw(ctx: CanvasRenderingContext2D, view: PanelView, items: PanelItem[]
     });
   }
 
+  for (const r of view.rows ?? []) {
+    const firstOfRow = r.items.length ? items.find((i) => i.id === r.items[0].id) : undefined;
+    if (firstOfRow) label(r.label, firstOfRow.y - 24);
+  }
   const cal = first('calibrate');
-  let y = (cal ? cal.y + cal.h : 900) + 40;
+  const last = items.length ? items[items.length - 1] : undefined;
+  let y = (last && cal ? last.y + last.h : 900) + 40;
   ctx.textAlign = 'left';
   ctx.font = '24px sans-serif';
   ctx.fillStyle = '#9aa4b5';
   ctx.fillText(`Height ${s.height.toFixed(2)} m · arm span ${s.armSpan > 0 ? `${s.armSpan.toFixed(2)} m` : 'not measured'}`, 30, y);
   y += 38;
-  for (const line of view.status) {
+  for (const line of status) {
     ctx.fillStyle = TONE[line.tone];
     for (const l of wrap(ctx, line.text, PX_W - 60)) { if (y > PX_H - 70) break; ctx.fillText(l, 30, y); y += 32; }
   }
