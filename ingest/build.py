@@ -9,6 +9,7 @@ import numpy as np
 from . import motiondb as mdb
 from .bvh import parse
 from .clean import Broken, find_broken
+from .contacts import CONTACT_POINTS, CONTACT_VERSION, ContactThresholds, contact_bits, foot_contacts, summary
 from .config import BuildConfig, DbSpec
 from .correlation import hand_foot_correlation
 from .features import (DIMS, GROUPS, WINDOW, fit_normaliser, fit_pca, raw_features, resample_positions,
@@ -27,6 +28,7 @@ class Clip:
     source_frames: int
     positions: np.ndarray  # (F, 21, 3) world, metres, floor at y = 0
     head_quat: np.ndarray  # (F, 4) canonical head orientation (x, y, z, w)
+    contacts: np.ndarray | None = None  # (F, 4) bool foot contacts, columns contacts.CONTACT_POINTS
 
     @property
     def frames(self) -> int:
@@ -50,6 +52,7 @@ class Trial:
     correlation: float = 0.0
     kept: bool = False
     reason: str = ""
+    contact_thresholds: ContactThresholds = field(default_factory=ContactThresholds)
 
     @property
     def kept_source_frames(self) -> int:
@@ -61,9 +64,10 @@ class Trial:
 
 
 def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping] | None = None,
-                  source_name: str | None = None) -> Trial:
+                  source_name: str | None = None, contact: dict | None = None) -> Trial:
     """Parse, map, clean, resample and score one trial. `source_name` is how META names the file
-    (its path under the source folder); the file name by default."""
+    (its path under the source folder); the file name by default. `contact` overrides some of the
+    skeleton table's contact thresholds (an activity's "contact" in activities.json)."""
     bvh = parse(path)
     m = detect(bvh, tables)
     first = 1 if drops_first_frame(bvh, m) else 0
@@ -101,9 +105,12 @@ def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping
             continue
         pos[..., 1] -= floor
         pieces.append((a, b, pos, resample_quats(head_q_src[a:b + 1], fs, cfg.sample_rate)))
+    thresholds = ContactThresholds.from_json({**(m.contact or {}), **(contact or {})})
+    tr.contact_thresholds = thresholds
     for k, (a, b, pos, q) in enumerate(pieces):
         name = trial if len(pieces) == 1 else f"{trial}.{k + 1}"
-        tr.clips.append(Clip(name, trial, tr.source, a, b - a + 1, pos, q))
+        tr.clips.append(Clip(name, trial, tr.source, a, b - a + 1, pos, q,
+                             foot_contacts(pos, cfg.sample_rate, thresholds)))
     if not tr.clips:
         tr.reason = "no clip of at least one window after cleaning"
         return tr
@@ -177,7 +184,7 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
     clip_subject = [sidx[next(t.subject for t in kept if c in t.clips)] for c in clips]
 
     augmentation = spec.augmentation if spec.augmentation is not None else cfg.augmentation
-    fl, fr, wind, waug, poses, heads, clip_meta = [], [], [], [], [], [], []
+    fl, fr, wind, waug, poses, heads, conts, clip_meta = [], [], [], [], [], [], [], []
     offset = 0
     corr = {t.trial: t.correlation for t in kept}
     for ci, c in enumerate(clips):
@@ -191,9 +198,11 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
         waug.append(facs)
         poses.append(rel.reshape(c.frames, 63))
         heads.append(np.concatenate([c.positions[:, HEAD], c.head_quat], axis=1))
+        conts.append(contact_bits(c.contacts))
         clip_meta.append({"name": c.name, "trial": c.trial, "subject": clip_subject[ci], "source": c.source,
                           "firstSourceFrame": c.first_source_frame, "sourceFrames": c.source_frames,
-                          "frames": c.frames, "poseOffset": offset, "correlation": _r(corr[c.trial], 4)})
+                          "frames": c.frames, "poseOffset": offset, "correlation": _r(corr[c.trial], 4),
+                          "contacts": summary(c.contacts)})
         offset += c.frames
     raw = {"left": np.concatenate(fl), "right": np.concatenate(fr)}
     n = raw["left"].shape[0]
@@ -247,6 +256,10 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
         "rejected": [{"trial": t.trial, "correlation": _r(t.correlation, 4), "reason": t.reason}
                      for t in trials if not t.kept],
         "missing": spec.missing,
+        # The CONT section (docs/motiondb-format.md): its layout version, its bits, and the thresholds of
+        # each skeleton that labelled it.
+        "contacts": {"version": CONTACT_VERSION, "points": CONTACT_POINTS,
+                     "thresholds": {t.skeleton: t.contact_thresholds.as_json() for t in kept}},
     }
     sections = [
         mdb.utf8("META", mdb.meta_json(meta)),
@@ -260,5 +273,6 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
         mdb.f32("WAUG", np.concatenate(waug)),
         mdb.i16q("POSE", pq, pscale),
         mdb.f32("HEAD", head),
+        mdb.i32("CONT", np.concatenate(conts)),
     ]
     return Built(mdb.encode(sections), meta, len(kept), len(clips), frames, n)

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from . import motiondb as mdb
 from .build import Trial, assemble, process_trial, subject_heights
+from .contacts import summary as contact_summary
 from .config import CATALOGUE, BuildConfig, DbSpec, load_catalogue, plan
 from .errors import IngestError
 from .skeleton import load_tables
@@ -71,6 +72,13 @@ def progress_line(t: Trial) -> str:
             f"  r={t.correlation:.3f} {state:<8}  broken: {_fmt_broken(t)}{extra}")
 
 
+def contact_line(c) -> str:
+    """A clip's foot contacts: steps (contact runs) and the share of frames planted, per foot point."""
+    s = contact_summary(c.contacts)
+    parts = [f"{k} {v['steps']} steps {100 * v['fraction']:.0f}%" for k, v in s.items()]
+    return f"    contacts {c.name:<24} " + ", ".join(parts)
+
+
 def build_all(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path = CATALOGUE,
               only: list[str] | None = None, log=print) -> dict:
     """Build every database into `out`. All trials are read and built in memory first, so bad input
@@ -95,9 +103,11 @@ def build_all(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path = 
                 rel = path.relative_to(source).as_posix()
             except ValueError:
                 rel = path.name
-            t = process_trial(path, trial, cfg, tables, rel)
+            t = process_trial(path, trial, cfg, tables, rel, spec.contact)
             trials.append(t)
             log(progress_line(t))
+            for c in t.clips:
+                log(contact_line(c))
         results.append((spec, trials))
     heights = subject_heights([t for _, trials in results for t in trials])
     built = []

@@ -60,6 +60,8 @@ class DbSpec:
     mirror_windows: bool = True
     # Speed factors for this database instead of BuildConfig.augmentation (activities.json "augmentation").
     augmentation: tuple[float, ...] | None = None
+    # Foot-contact thresholds that replace the skeleton table's (activities.json "contact"; contacts.py).
+    contact: dict | None = None
 
 
 _STYLE_FILE = re.compile(r"^(?P<prefix>.+?)_(?P<motion>[^_]+)_(?P<style>[^_]+)_(?P<take>\d+)\.bvh$")
@@ -91,7 +93,8 @@ def plan(source_root: Path, catalogue: dict) -> list[DbSpec]:
         src = sources[entry["source"]]
         spec = DbSpec(activity, "activity", activity, None, entry["source"], src["licence"], src["attribution"],
                       mirror_windows=bool(entry.get("mirrorWindows", True)),
-                      augmentation=_augmentation(entry.get("augmentation"), activity))
+                      augmentation=_augmentation(entry.get("augmentation"), activity),
+                      contact=entry.get("contact"))
         for trial in sorted(set(entry["trials"])):
             found = next((source_root / d / f"{trial}.bvh" for d in src["dirs"]
                           if (source_root / d / f"{trial}.bvh").is_file()), None)

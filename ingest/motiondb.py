@@ -22,6 +22,9 @@ ENTRY = 24
 F32, I16Q, I32, UTF8 = 1, 2, 3, 4
 ELEM = {F32: 4, I16Q: 2, I32: 4, UTF8: 1}
 ORDER = ["META", "NORM", "FTLH", "FTRH", "PCAB", "PCLH", "PCRH", "WIND", "WAUG", "POSE", "HEAD"]
+# Optional sections: tag → dtype. A reader that does not know one skips it; one that does checks it.
+OPTIONAL = {"CONT": I32}
+CONTACT_MASK = 0xF  # the 4 bits of contacts.CONTACT_POINTS
 
 
 class FormatError(ValueError):
@@ -145,6 +148,7 @@ class Database:
     pose: np.ndarray  # (F, 63) float32
     head: np.ndarray  # (F, 7)
     crc32: int
+    contacts: np.ndarray | None = None  # (F,) int32 bit masks (CONT), None when the file has none
 
 
 def read(data: bytes) -> Database:
@@ -194,6 +198,20 @@ def read(data: bytes) -> Database:
     for t, c in shapes.items():
         if secs[t][3] != c:
             raise FormatError(f"{t}: count {secs[t][3]} does not fit META (expected {c})")
+    contacts = None
+    if "CONT" in secs:
+        if secs["CONT"][0] != OPTIONAL["CONT"]:
+            raise FormatError(f"CONT: dtype {secs['CONT'][0]}, expected int32")
+        if secs["CONT"][3] != nf:
+            raise FormatError(f"CONT: count {secs['CONT'][3]} does not fit META (expected {nf})")
+        contacts = arr("CONT")
+        bad = np.flatnonzero((contacts & ~CONTACT_MASK) != 0)
+        if bad.size:
+            raise FormatError(f"CONT: frame {int(bad[0])} has bits {int(contacts[bad[0]]):#x} outside {CONTACT_MASK:#x}")
+        if not isinstance(meta.get("contacts"), dict) or meta["contacts"].get("version") != 1:
+            raise FormatError("CONT present but META.contacts.version is not 1")
+    elif "contacts" in meta:
+        raise FormatError("missing section CONT (META.contacts says the file has contact labels)")
     pcab = arr("PCAB")
     half = d + p * d
     return Database(
@@ -203,5 +221,5 @@ def read(data: bytes) -> Database:
         pca_right_mean=pcab[half:half + d], pca_right=pcab[half + d:].reshape(p, d),
         proj_left=arr("PCLH").reshape(nw, p), proj_right=arr("PCRH").reshape(nw, p),
         wind=arr("WIND").reshape(nw, 3), waug=arr("WAUG"),
-        pose=arr("POSE").reshape(nf, 63), head=arr("HEAD").reshape(nf, 7), crc32=crc,
+        pose=arr("POSE").reshape(nf, 63), head=arr("HEAD").reshape(nf, 7), crc32=crc, contacts=contacts,
     )

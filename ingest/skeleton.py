@@ -47,6 +47,7 @@ class Mapping:
     rest_up: tuple[str, str]  # canonical joints: from → to
     rest_right: tuple[str, str]
     tpose_channels: tuple[float, ...] | None = None  # a reference T-pose for files that have none
+    contact: dict | None = None  # foot-contact thresholds (contacts.ContactThresholds.from_json), None = defaults
 
     @property
     def known(self) -> set[str]:
@@ -67,6 +68,7 @@ def load_tables(directory: Path = TABLE_DIR) -> list[Mapping]:
             foot_points=tuple(d["footPoints"]),
             rest_up=tuple(d["restFacing"]["up"]), rest_right=tuple(d["restFacing"]["right"]),
             tpose_channels=tuple(d["tposeChannels"]) if "tposeChannels" in d else None,
+            contact=d.get("contact"),
         ))
     return tables
 

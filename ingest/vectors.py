@@ -26,6 +26,9 @@ from .rotations import euler_matrices, matrix_to_quat, yaw_of_quat
 
 VECTORS = Path(__file__).resolve().parent.parent / "tests" / "vectors"
 TINY_CONFIG = BuildConfig(stride_frames=2, pca_dims=4, feature_frame="head")  # pinned: the vectors must not drift with the defaults
+# tiny's stylised walk swings its feet faster than a real stance: looser speed thresholds give it contacts,
+# so the CONT vector has set bits on both feet.
+TINY_CONTACT = {"speedOn": 1.5, "speedOff": 2.5, "minFrames": 2}
 TINY_SPEC_ARGS = dict(name="tiny", kind="activity", activity="tiny", style=None, source="fixture",
                       licence="CC0-1.0 (synthetic test fixture)", attribution="CoolMoves XR test fixture",
                       mirror_windows=False)
@@ -112,7 +115,7 @@ def tiny_bvh_text(frames: int = 60, fs: float = 120.0) -> str:
 
 
 def build_tiny(bvh_path: Path) -> tuple[bytes, dict, list]:
-    trial = process_trial(bvh_path, "tiny", TINY_CONFIG)
+    trial = process_trial(bvh_path, "tiny", TINY_CONFIG, contact=TINY_CONTACT)
     spec = DbSpec(**TINY_SPEC_ARGS)
     spec.trials = [("tiny", bvh_path)]
     built = assemble(spec, [trial], TINY_CONFIG)
@@ -146,6 +149,8 @@ def expected(data: bytes) -> dict:
         "lastHead": _f(db.head[-1]),
         "norm": {"leftOffset": _f(db.norm[0]), "leftScale": _f(db.norm[1])},
         "sectionTags": list(db.sections.keys()),
+        "contactPoints": m["contacts"]["points"],
+        "contacts": [int(v) for v in db.contacts],
         "fileBytes": len(data), "crc32": db.crc32,
     }
 

@@ -357,6 +357,23 @@ corruptionSuite('the synthetic database', () => synthetic().bytes);
 if (existsSync(TINY)) corruptionSuite('tests/vectors/tiny.cmdb', () => new Uint8Array(readFileSync(TINY)));
 else it.skip('corruptions of tests/vectors/tiny.cmdb (skipped: the Python side has not generated it yet)', () => {});
 
+describe('the optional CONT section (foot contacts)', () => {
+  const tiny = () => new Uint8Array(readFileSync(TINY));
+  const contAt = (b: Uint8Array) => inspectMotionDatabase(b).sections.find((x) => x.tag === 'CONT')!;
+  it.skipIf(!existsSync(TINY))('rejects bits outside the mask, a wrong dtype or count, and a CONT that META does not declare or declares and lacks', () => {
+    const edit = (fn: (c: Uint8Array) => void) => { const c = tiny().slice(); fn(c); return fixCrc(c); };
+    expectCode(edit((c) => u32(c, contAt(c).offset + 12, 0x10)), 'bad-section', /section CONT: frame 3 has bits 0x10 outside 0xf/);
+    expectCode(edit((c) => u32(c, contAt(c).offset, 0xffffffff)), 'bad-section', /section CONT: frame 0 has bits 0xffffffff/);
+    expectCode(edit((c) => u32(c, entryAt(c, 'CONT') + 4, 1)), 'bad-section', /CONT.*dtype 1 \(float32\), the format requires 3 \(int32\)/);
+    expectCode(edit((c) => { const at = entryAt(c, 'CONT'); u32(c, at + 12, u32(c, at + 12) - 4); u32(c, at + 16, u32(c, at + 16) - 1); }), 'bad-meta', /section CONT holds 44 values but META \(frames 45\) needs 45/);
+    expectCode(withoutSection(tiny(), 'CONT'), 'missing-section', /section CONT missing, but META.contacts says/);
+    expectCode(withMeta(tiny(), (m) => { (m.contacts as Record<string, unknown>).version = 2; }), 'bad-meta', /META.contacts.version is 2, expected 1/);
+    // Without both, a database simply has no contact labels.
+    const none = withMeta(withoutSection(tiny(), 'CONT'), (m) => { delete m.contacts; });
+    expect(readMotionDatabase(none).contacts).toBeNull();
+  });
+});
+
 describe('tests/vectors/tiny.cmdb (from the Python ingest)', () => {
   it.skipIf(!existsSync(TINY))(`reads${existsSync(TINY) ? '' : ' (skipped: tests/vectors/tiny.cmdb not generated yet)'}`, () => {
     const db = readMotionDatabase(new Uint8Array(readFileSync(TINY)));

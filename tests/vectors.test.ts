@@ -7,6 +7,7 @@ import { describe, expect, it } from 'vitest';
 import { computeFeature, LiveFeaturiser, normaliseFeature, projectPca, rotateByInverseYaw, yawOfQuat } from '../src/engine/features.ts';
 import { inspectMotionDatabase, readMotionDatabase } from '../src/engine/motiondb.ts';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
+import { withMirroredWindows } from '../src/engine/mirror.ts';
 import { createInputFrame, IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME } from '../src/engine/types.ts';
 
 const DIR = join(import.meta.dirname, 'vectors');
@@ -76,6 +77,19 @@ describe.skipIf(!have)(`tiny.cmdb against tiny.expected.json${have ? '' : ' (ski
     if (exp.norm) {
       within('norm', db.left.offset, exp.norm.leftOffset, 1e-6);
       within('norm', db.left.scale, exp.norm.leftScale, 1e-6);
+    }
+  });
+
+  it('CONT: the foot-contact bits of every pose row, exactly (and mirrored rows with the feet swapped)', () => {
+    expect(exp.contactPoints).toEqual(['leftFoot', 'leftToes', 'rightFoot', 'rightToes']);
+    expect(Array.from(db.contacts ?? [])).toEqual(exp.contacts);
+    // The vector has contacts on both feet, so a swapped bit order would show.
+    expect(exp.contacts.some((v: number) => v & 1) && exp.contacts.some((v: number) => v & 4)).toBe(true);
+    const mirrored = withMirroredWindows(db);
+    const F = db.frames;
+    for (let r = 0; r < F; r++) {
+      const v = exp.contacts[r];
+      expect(mirrored.contacts![F + r]).toBe(((v & 1) << 2) | ((v & 2) << 2) | ((v & 4) >> 2) | ((v & 8) >> 2));
     }
   });
 

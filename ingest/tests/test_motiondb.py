@@ -15,7 +15,7 @@ from .conftest import VECTORS
 def test_layout_of_tiny():
     data = (VECTORS / "tiny.cmdb").read_bytes()
     magic, version, total, n, crc = struct.unpack_from("<4sIIII", data)
-    assert magic == b"CMDB" and version == 1 and total == len(data) and n == 11
+    assert magic == b"CMDB" and version == 1 and total == len(data) and n == 12
     assert data[20:32] == bytes(12)
     assert crc == zlib.crc32(data[32:])
     tags = []
@@ -28,7 +28,7 @@ def test_layout_of_tiny():
         end = off + ln
         assert (sc == 1.0) == (dt != mdb.I16Q)
     assert end == total
-    assert tags == mdb.ORDER
+    assert tags == mdb.ORDER + list(mdb.OPTIONAL)
 
 
 def test_quantise_error_bound():

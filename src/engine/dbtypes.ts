@@ -89,7 +89,18 @@ export interface MotionDatabase {
   poses: Float32Array;
   /** frames × 7 head world position and orientation (x, y, z, qx, qy, qz, qw). */
   head: Float32Array;
+  /**
+   * Per pose row (same rows as `head`): the foot-contact bits of the CONT section (CONTACT_BIT_*), or null when
+   * the file has no contact labels (the engine's foot lock then stays off).
+   */
+  contacts: Uint8Array | null;
 }
+
+/** Bits of a `contacts` entry (docs/motiondb-format.md, CONT): the ankle and toes of each foot planted. */
+export const CONTACT_LEFT_FOOT = 1, CONTACT_LEFT_TOES = 2, CONTACT_RIGHT_FOOT = 4, CONTACT_RIGHT_TOES = 8;
+export const CONTACT_MASK = 15;
+/** META.contacts.version this reader knows. */
+export const CONTACT_VERSION = 1;
 
 /** Index of a window's pose row in `poses` (multiply by 63 for the float offset). */
 export function windowPoseRow(db: MotionDatabase, w: number): number {

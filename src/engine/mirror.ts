@@ -74,6 +74,13 @@ export function withMirroredWindows(db: MotionDatabase): MotionDatabase {
     head[d] = -hd[s]; head[d + 1] = hd[s + 1]; head[d + 2] = hd[s + 2];
     head[d + 3] = hd[s + 3]; head[d + 4] = -hd[s + 4]; head[d + 5] = -hd[s + 5]; head[d + 6] = hd[s + 6];
   }
+  // Contact bits follow the rows: a mirrored row's left foot is the captured row's right foot.
+  let contacts: Uint8Array | null = null;
+  if (db.contacts) {
+    contacts = new Uint8Array(2 * f);
+    contacts.set(db.contacts.subarray(0, f));
+    for (let r = 0; r < f; r++) contacts[f + r] = mirrorContactBits(db.contacts[r]);
+  }
   const twice = <T extends Int32Array | Float32Array>(a: T, add = 0): T => {
     const out = new (a.constructor as new (len: number) => T)(2 * n);
     out.set(a.subarray(0, n));
@@ -92,5 +99,11 @@ export function withMirroredWindows(db: MotionDatabase): MotionDatabase {
     windowRow: twice(db.windowRow, f),
     poses,
     head,
+    contacts,
   };
+}
+
+/** A contact mask with the feet swapped (bits 0, 1 ↔ 2, 3). */
+export function mirrorContactBits(v: number): number {
+  return ((v & 3) << 2) | ((v >> 2) & 3);
 }

@@ -12,7 +12,7 @@
 
 import { withMirroredWindows } from './mirror.ts';
 import { crc32 } from './crc32.ts';
-import type { HandFeatures, MotionDatabase, MotionDbMeta } from './dbtypes.ts';
+import { CONTACT_MASK, CONTACT_VERSION, type HandFeatures, type MotionDatabase, type MotionDbMeta } from './dbtypes.ts';
 import { JOINT_NAMES, PARENTS, POSE_FLOATS } from './skeleton.ts';
 
 export type MotionDbErrorCode =
@@ -73,6 +73,14 @@ export const REQUIRED_SECTIONS: Readonly<Record<string, number>> = {
   WAUG: DTYPE_F32,
   POSE: DTYPE_I16Q,
   HEAD: DTYPE_F32,
+};
+
+/**
+ * Optional sections this reader knows, with the dtype each must have. A file may lack them; when present they
+ * are checked as strictly as the required ones. Unknown tags are skipped (a newer writer's extra sections).
+ */
+export const OPTIONAL_SECTIONS: Readonly<Record<string, number>> = {
+  CONT: DTYPE_I32,
 };
 
 export interface SectionInfo {
@@ -196,7 +204,7 @@ function parseLayout(bytes: Uint8Array): CmdbLayout {
     seen.set(s.tag, i);
     const size = ELEMENT_BYTES[s.dtype];
     if (size === undefined) fail('bad-section', `${where}: unknown dtype ${s.dtype} (known: 1 float32, 2 int16 quantised, 3 int32, 4 utf-8)`);
-    const want = REQUIRED_SECTIONS[s.tag];
+    const want = REQUIRED_SECTIONS[s.tag] ?? OPTIONAL_SECTIONS[s.tag];
     if (want !== undefined && want !== s.dtype) {
       fail('bad-section', `${where}: dtype ${s.dtype} (${DTYPE_NAMES[s.dtype]}), the format requires ${want} (${DTYPE_NAMES[want]})`);
     }
@@ -429,6 +437,7 @@ function readStoredDatabase(buf: ArrayBuffer | Uint8Array): MotionDatabase {
   }
   const head = f32(bytes, sec.HEAD);
   requireFinite('HEAD', head);
+  const contacts = readContacts(bytes, sec.CONT, meta);
 
   // De-interleave WIND, checking each record points at a real clip frame: the search returns window
   // indices and the pose lookup trusts them blindly in the per-frame path.
@@ -474,7 +483,29 @@ function readStoredDatabase(buf: ArrayBuffer | Uint8Array): MotionDatabase {
     windowRow,
     poses: dequantise(bytes, sec.POSE),
     head,
+    contacts,
   };
+}
+
+/** The CONT section (foot-contact bits per pose frame), checked against META.contacts; null when absent. */
+function readContacts(bytes: Uint8Array, s: SectionInfo | undefined, meta: MotionDbMeta): Uint8Array | null {
+  const declared = meta.contacts as { version?: unknown } | undefined;
+  if (!s) {
+    if (declared !== undefined) fail('missing-section', 'section CONT missing, but META.contacts says the file has foot-contact labels');
+    return null;
+  }
+  if (typeof declared !== 'object' || declared === null || declared.version !== CONTACT_VERSION) {
+    fail('bad-meta', `META.contacts.version is ${JSON.stringify(declared?.version)}, expected ${CONTACT_VERSION} (the CONT layout this reader knows)`);
+  }
+  if (s.count !== meta.frames) fail('bad-meta', `section CONT holds ${s.count} values but META (frames ${meta.frames}) needs ${meta.frames}`);
+  const raw = i32(bytes, s);
+  const out = new Uint8Array(raw.length);
+  for (let i = 0; i < raw.length; i++) {
+    const v = raw[i];
+    if ((v & ~CONTACT_MASK) !== 0) fail('bad-section', `section CONT: frame ${i} has bits 0x${(v >>> 0).toString(16)} outside 0x${CONTACT_MASK.toString(16)}`);
+    out[i] = v;
+  }
+  return out;
 }
 
 function hex8(v: number): string {
