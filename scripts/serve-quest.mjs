@@ -6,7 +6,11 @@
 //
 //   node scripts/serve-quest.mjs              Vite dev server (hot reload) on 0.0.0.0:5174
 //   node scripts/serve-quest.mjs --build      build first, then serve the build (vite preview): faster in the headset
-//   node scripts/serve-quest.mjs --port 8443  another port
+//   node scripts/serve-quest.mjs --port 8443  another port (0: any free one)
+//   node scripts/serve-quest.mjs --build --out DIR   build into DIR instead of dist/
+//
+// Both modes read vite.config.ts, so both send the cross-origin isolation headers (COOP + COEP) the
+// engine's shared-memory frame exchange needs (tests/e2e/isolation.e2e.ts checks each).
 //
 // It prints the URL for every non-internal IPv4 address with a QR code (the Quest's browser can't
 // scan one, but a phone can, and the code doubles as an easy-to-read copy of the address).
@@ -14,7 +18,7 @@ import { build, createServer, preview } from 'vite';
 import basicSsl from '@vitejs/plugin-basic-ssl';
 import QRCode from 'qrcode';
 import { networkInterfaces } from 'node:os';
-import { dirname, join } from 'node:path';
+import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
@@ -37,7 +41,7 @@ const common = { root, configFile: join(root, 'vite.config.ts'), plugins: [ssl] 
 
 let server;
 if (useBuild) {
-  const outDir = join(root, 'dist');
+  const outDir = resolve(arg('--out', join(root, 'dist')));
   await build({ ...common, build: { outDir, emptyOutDir: true } });
   server = await preview({ ...common, build: { outDir }, preview: { host: '0.0.0.0', port, strictPort: false } });
 } else {

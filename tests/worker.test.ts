@@ -59,7 +59,7 @@ class InProcessWorker {
 }
 
 const created: InProcessWorker[] = [];
-function client(opts: { stallMs?: number } = {}) {
+function client(opts: { stallMs?: number; exchange?: 'auto' | 'shared' | 'message' } = {}) {
   return new EngineClient({ createWorker: () => { const w = new InProcessWorker(); created.push(w); return w as unknown as Worker; }, ...opts });
 }
 const tick = (ms = 5) => new Promise((r) => setTimeout(r, ms));
@@ -168,5 +168,55 @@ describe.skipIf(!existsSync(TINY))('engine worker protocol', () => {
     const before = c.latest?.seq ?? 0;
     c.post(input);
     await until(() => (c.latest?.seq ?? 0) > before, 'pose after restart');
+  });
+});
+
+describe.skipIf(!existsSync(TINY))('shared-memory exchange (shared-exchange.ts) and its fallback', () => {
+  const db = () => readMotionDatabase(readFileSync(TINY));
+
+  async function samePoses(c: EngineClient): Promise<void> {
+    const d = db();
+    const direct = createEngine(d);
+    await c.load('tests/vectors/tiny.cmdb');
+    const input = new Float64Array(INPUT_FLOATS);
+    const want = new Float32Array(POSE_FLOATS);
+    for (let f = 0; f < 20; f++) {
+      clipInputFrame(d, 0, f, input);
+      direct.solve(input, want);
+      const before = c.latest?.seq ?? 0;
+      c.post(input);
+      await until(() => (c.latest?.seq ?? 0) > before, `frame ${f}`);
+      expect(Array.from(c.latest!.pose)).toEqual(Array.from(want));
+      expect(c.latest!.inputTime).toBe(input[0]);
+      expect(c.latest!.latencyMs).toBeGreaterThanOrEqual(0);
+    }
+  }
+
+  it('through shared memory: the same poses as the engine gives directly, no frame message sent', async () => {
+    const c = client({ exchange: 'shared' });
+    expect(c.status.exchange).toBe('shared');
+    const sent: string[] = [];
+    const w = created[created.length - 1];
+    const orig = w.postMessage.bind(w);
+    w.postMessage = (m: ToWorker, t?: Transferable[]) => { sent.push(m.type); orig(m, t); };
+    await samePoses(c);
+    expect(sent).not.toContain('frame');
+  });
+
+  it('auto picks shared memory only in a cross-origin isolated page', () => {
+    expect(client().status.exchange).toBe('message'); // Node: crossOriginIsolated is undefined
+    vi.stubGlobal('crossOriginIsolated', true);
+    try { expect(client().status.exchange).toBe('shared'); } finally { vi.unstubAllGlobals(); vi.stubGlobal('fetch', fakeFetch); }
+  });
+
+  it('falls back to messages when SharedArrayBuffer is missing, even in an isolated page, and still answers', async () => {
+    vi.stubGlobal('crossOriginIsolated', true);
+    vi.stubGlobal('SharedArrayBuffer', undefined);
+    try {
+      expect(() => client({ exchange: 'shared' })).toThrow(/SharedArrayBuffer/);
+      const c = client();
+      expect(c.status.exchange).toBe('message');
+      await samePoses(c);
+    } finally { vi.unstubAllGlobals(); vi.stubGlobal('fetch', fakeFetch); }
   });
 });

@@ -2,9 +2,22 @@
 // whenever it draws: it never waits for the Worker (latest pose wins). Buffers circulate in a pool, so
 // after the first few frames nothing is allocated. A Worker that throws, or stops answering, is replaced
 // and given back its database, parameters and body, while the app keeps drawing its IK avatar.
+//
+// Two ways frames travel (`status.exchange`): 'shared' — when the page is cross-origin isolated, the input
+// frame and the latest pose live in shared memory (shared-exchange.ts): post() writes, `latest` reads, no
+// message per frame; 'message' — the fallback everywhere else: transferred buffers through postMessage.
+// bench/browser measures both (docs/performance.md); shared is the faster at p99, so 'auto' prefers it.
 import { IN_TIME, INPUT_FLOATS, type BodyCalibration } from '../engine/types.ts';
 import { POSE_FLOATS } from '../engine/skeleton.ts';
 import type { EngineParams, FromWorker, ToWorker } from './protocol.ts';
+import { canShareMemory } from './isolation.ts';
+import type { Seqlock } from './seqlock.ts';
+import {
+  createChannels, hasWaitAsync, INPUT_RECORD, IN_FRAME, IN_SENT_AT, IN_SEQ, POSE_RECORD,
+  P_DONE_AT, P_ENGINE_MS, P_HAS_POSE, P_INPUT_TIME, P_MATCH, P_POSE, P_SENT_AT, P_SEQ,
+} from './shared-exchange.ts';
+
+export type Exchange = 'shared' | 'message';
 
 export type EngineState = 'idle' | 'loading' | 'ready' | 'error';
 
@@ -15,6 +28,8 @@ export interface EngineStatus {
   loadMs: number;
   backend: string;
   restarts: number;
+  /** How frames travel to the Worker and poses back. */
+  exchange: Exchange;
   error?: { code: string; message: string };
 }
 
@@ -22,7 +37,7 @@ export interface LatestPose {
   pose: Float32Array;
   matchWeight: number;
   engineMs: number;
-  /** From post() to the pose's arrival on this thread. */
+  /** From post() to the pose being readable on this thread (its message's arrival, or its shared write). */
   latencyMs: number;
   seq: number;
   /** IN_TIME of the input frame this pose answers. */
@@ -41,8 +56,21 @@ interface Pending { url: string; resolve: (v: { name: string; windows: number; l
 const MAX_IN_FLIGHT = 2;
 
 export class EngineClient {
-  status: EngineStatus = { state: 'idle', database: null, windows: 0, loadMs: 0, backend: '', restarts: 0 };
-  latest: LatestPose | null = null;
+  status: EngineStatus = { state: 'idle', database: null, windows: 0, loadMs: 0, backend: '', restarts: 0, exchange: 'message' };
+
+  /** The newest pose the Worker has answered with (null before the first). */
+  get latest(): LatestPose | null {
+    if (this.shared) this.pollShared();
+    return this.latestPose;
+  }
+
+  private latestPose: LatestPose | null = null;
+  private shared: { input: Seqlock; pose: Seqlock } | null = null;
+  private readonly inRecord = new Float64Array(INPUT_RECORD);
+  private readonly poseRecord = new Float64Array(POSE_RECORD);
+  private poseVersion = 0;
+  private lastPostedSeq = 0;
+  private readonly useShared: boolean;
 
   private worker: Worker | null = null;
   private readonly createWorker: () => Worker;
@@ -64,7 +92,16 @@ export class EngineClient {
   private lastReplyAt = 0;
   private oldestUnansweredAt = 0;
 
-  constructor(opts: { createWorker?: () => Worker; stallMs?: number; loadTimeoutMs?: number } = {}) {
+  /**
+   * `exchange`: 'auto' (default) uses shared memory where the page is cross-origin isolated and
+   * Atomics.waitAsync exists, else messages; 'message' forces messages, 'shared' forces shared memory
+   * (throws where SharedArrayBuffer is missing).
+   */
+  constructor(opts: { createWorker?: () => Worker; stallMs?: number; loadTimeoutMs?: number; exchange?: 'auto' | Exchange } = {}) {
+    const want = opts.exchange ?? 'auto';
+    if (want === 'shared' && typeof SharedArrayBuffer !== 'function') throw new EngineError('no-shared-memory', 'SharedArrayBuffer is not available here (the page is not cross-origin isolated)');
+    this.useShared = want === 'shared' || (want === 'auto' && canShareMemory() && hasWaitAsync());
+    this.status.exchange = this.useShared ? 'shared' : 'message';
     this.createWorker = opts.createWorker ??
       (() => new Worker(new URL('./engine.worker.ts', import.meta.url), { type: 'module' }));
     this.stallMs = opts.stallMs ?? 2000;
@@ -125,6 +162,7 @@ export class EngineClient {
     if (!this.worker) return;
     this.checkStall(now);
     if (this.status.state !== 'ready') return;
+    if (this.shared) { this.postShared(input, now); return; }
     if (this.inFlight >= MAX_IN_FLIGHT) { this.waiting.set(input); this.hasWaiting = true; return; }
     this.dispatch(input, now);
   }
@@ -158,6 +196,15 @@ export class EngineClient {
     this.worker = w;
     this.lastReplyAt = performance.now();
     this.oldestUnansweredAt = 0;
+    this.shared = null;
+    if (this.useShared) {
+      // Fresh memory for every Worker: a replaced one must not be read (or written) by its successor.
+      const { channels, input, pose } = createChannels(performance.timeOrigin);
+      this.shared = { input, pose };
+      this.poseVersion = 0;
+      this.lastPostedSeq = 0;
+      w.postMessage({ type: 'shared', channels } satisfies ToWorker);
+    }
     w.onmessage = (e: MessageEvent<FromWorker>) => { if (this.worker === w) this.receive(e.data); };
     w.onerror = (e: ErrorEvent) => {
       if (this.worker !== w) return;
@@ -166,6 +213,33 @@ export class EngineClient {
       this.restart();
     };
     w.onmessageerror = () => { if (this.worker === w) this.fail('bad-message', 'engine worker sent an unreadable message'); };
+  }
+
+  private postShared(input: Float64Array, now: number): void {
+    const r = this.inRecord;
+    r[IN_SEQ] = ++this.seq; r[IN_SENT_AT] = now;
+    r.set(input, IN_FRAME);
+    if (this.oldestUnansweredAt === 0) this.oldestUnansweredAt = now;
+    this.lastPostedSeq = this.seq;
+    this.shared!.input.write(r);
+  }
+
+  /** Takes the Worker's newest pose record, if it wrote one since the last look. Allocates nothing once a pose exists. */
+  private pollShared(): void {
+    const lock = this.shared!.pose;
+    if (lock.version() === this.poseVersion) return;
+    const v = lock.read(this.poseRecord);
+    if (v <= 0) return; // a write kept overlapping: the next look takes it
+    this.poseVersion = v;
+    const r = this.poseRecord;
+    this.lastReplyAt = performance.now();
+    this.oldestUnansweredAt = r[P_SEQ] >= this.lastPostedSeq ? 0 : this.lastReplyAt;
+    if (r[P_HAS_POSE] !== 1) return;
+    let l = this.latestPose;
+    if (!l) l = this.latestPose = { pose: new Float32Array(POSE_FLOATS), matchWeight: 0, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
+    for (let i = 0; i < POSE_FLOATS; i++) l.pose[i] = r[P_POSE + i];
+    l.matchWeight = r[P_MATCH]; l.engineMs = r[P_ENGINE_MS]; l.latencyMs = r[P_DONE_AT] - r[P_SENT_AT];
+    l.seq = r[P_SEQ]; l.inputTime = r[P_INPUT_TIME];
   }
 
   private dispatch(input: Float64Array, now: number): void {
@@ -198,9 +272,9 @@ export class EngineClient {
         this.oldestUnansweredAt = this.inFlight > 0 ? now : 0;
         this.inputPool.push(m.input);
         if (m.pose.length === POSE_FLOATS) {
-          if (this.latest) this.posePool.push(this.latest.pose);
-          else this.latest = { pose: m.pose, matchWeight: 0, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
-          const l = this.latest;
+          if (this.latestPose) this.posePool.push(this.latestPose.pose);
+          else this.latestPose = { pose: m.pose, matchWeight: 0, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
+          const l = this.latestPose;
           l.pose = m.pose; l.matchWeight = m.matchWeight; l.engineMs = m.engineMs;
           l.latencyMs = now - m.sentAt; l.seq = m.seq; l.inputTime = m.input[IN_TIME];
         }
@@ -220,7 +294,8 @@ export class EngineClient {
 
   /** A Worker that holds frames unanswered for stallMs is dead or hung: replace it. */
   private checkStall(now: number): void {
-    if (this.inFlight > 0 && this.oldestUnansweredAt > 0 && now - this.oldestUnansweredAt > this.stallMs) {
+    if (this.shared) this.pollShared();
+    if ((this.inFlight > 0 || this.shared) && this.oldestUnansweredAt > 0 && now - this.oldestUnansweredAt > this.stallMs) {
       this.fail('worker-stalled', `engine worker did not answer for ${Math.round(now - this.oldestUnansweredAt)} ms`);
       this.restart();
     }

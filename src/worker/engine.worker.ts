@@ -6,6 +6,8 @@ import { createEngine, type EngineSession } from '../engine/session.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
 import { POSE_FLOATS } from '../engine/skeleton.ts';
 import type { BodyCalibration } from '../engine/types.ts';
+import { P_ENGINE_MS, P_HAS_POSE, P_INPUT_TIME, P_MATCH, P_POSE, serveShared } from './shared-exchange.ts';
+import { IN_TIME } from '../engine/types.ts';
 
 const scope = self as unknown as { postMessage(m: FromWorker, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<ToWorker>) => void) | null };
 
@@ -15,6 +17,21 @@ let body: BodyCalibration | null = null;
 let exclude: { clip: number | null; from?: number; to?: number } = { clip: null };
 let loadToken = 0;
 const FETCH_TIMEOUT_MS = 15000;
+
+// Shared-memory exchange (shared-exchange.ts): the input frame and pose as views into the records.
+let stopShared: (() => void) | null = null;
+const sharedPose = new Float32Array(POSE_FLOATS);
+
+function solveShared(input: Float64Array, out: Float64Array): void {
+  out[P_INPUT_TIME] = input[IN_TIME];
+  if (!engine) { out[P_HAS_POSE] = 0; out[P_MATCH] = 0; out[P_ENGINE_MS] = 0; return; }
+  const t0 = performance.now();
+  engine.solve(input, sharedPose);
+  out[P_ENGINE_MS] = performance.now() - t0;
+  out[P_MATCH] = engine.matchWeight;
+  out[P_HAS_POSE] = 1;
+  out.set(sharedPose, P_POSE);
+}
 
 function post(m: FromWorker, transfer: Transferable[] = []): void { scope.postMessage(m, transfer); }
 
@@ -45,6 +62,7 @@ scope.onmessage = (e: MessageEvent<ToWorker>) => {
     case 'body': body = m.body; engine?.setBody(m.body); break;
     case 'exclude': exclude = m; engine?.excludeClip(m.clip, m.from, m.to); break;
     case 'reset': engine?.reset(); break;
+    case 'shared': stopShared?.(); stopShared = serveShared(m.channels, solveShared); break;
     case 'crash': throw new Error('crash requested by test hook');
     case 'frame': {
       const pose = m.recycle && m.recycle.length === POSE_FLOATS ? m.recycle : new Float32Array(POSE_FLOATS);

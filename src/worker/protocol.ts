@@ -3,6 +3,7 @@
 // so the steady state allocates nothing on either side and never copies a frame.
 import type { BodyCalibration } from '../engine/types.ts';
 import type { AccentParams } from '../engine/accentuate.ts';
+import type { SharedChannels } from './shared-exchange.ts';
 
 /**
  * The parameters a user changes live: the engine's own (AccentParams, defaults in DEFAULT_ACCENT_PARAMS)
@@ -19,6 +20,8 @@ export type ToWorker =
   | { type: 'reset' }
   /** `input` is a transferred Float64Array(INPUT_FLOATS); `recycle` returns an old pose buffer. */
   | { type: 'frame'; seq: number; sentAt: number; input: Float64Array; recycle: Float32Array | null }
+  /** From now on frames arrive and poses leave through shared memory (shared-exchange.ts), not messages. */
+  | { type: 'shared'; channels: SharedChannels }
   /** Test hook: makes the worker throw from its message handler, as a crash would. */
   | { type: 'crash' };
 
