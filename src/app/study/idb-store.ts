@@ -4,12 +4,17 @@
 // overwritten, and a duplicate (the console receiving a re-sent event) is recognised by its id.
 import { openDB, type DBSchema, type IDBPDatabase } from 'idb';
 import type { StudyEvent } from '../../study/log.ts';
+import type { StudyConfig } from '../../study/config.ts';
+
+/** Which configuration and participant number a participant ran under, so their log exports as a self-contained file. */
+export interface ParticipantMeta { participant: string; participantIndex: number; config: StudyConfig; appVersion: string; started: string }
 import type { StudyEventStore } from '../../study/runner.ts';
 
 interface StudySchema extends DBSchema {
   events: { key: string; value: StudyEvent; indexes: { participant: string } };
   /** Ids the experimenter's console has acknowledged: kept apart so that an event record is never rewritten. */
   acks: { key: string; value: { id: string; participant: string }; indexes: { participant: string } };
+  participants: { key: string; value: ParticipantMeta };
 }
 
 export const STUDY_DB_NAME = 'coolmoves-study';
@@ -24,6 +29,7 @@ export class IdbStudyStore implements StudyEventStore {
         const s = d.createObjectStore('events', { keyPath: 'id' });
         s.createIndex('participant', 'participant');
         d.createObjectStore('acks', { keyPath: 'id' }).createIndex('participant', 'participant');
+        d.createObjectStore('participants', { keyPath: 'participant' });
       },
     });
     return new IdbStudyStore(db);
@@ -52,6 +58,15 @@ export class IdbStudyStore implements StudyEventStore {
     const all = await Promise.all(keys.map((k) => this.db.get('events', k)));
     return [...new Set(all.map((e) => e!.participant))].sort();
   }
+
+  /** Written once when a participant starts; a second call for the same participant keeps the first. */
+  async rememberParticipant(m: ParticipantMeta): Promise<void> {
+    const tx = this.db.transaction('participants', 'readwrite', { durability: 'strict' });
+    if (!(await tx.store.get(m.participant))) await tx.store.add(m);
+    await tx.done;
+  }
+
+  async participantMeta(participant: string): Promise<ParticipantMeta | undefined> { return this.db.get('participants', participant); }
 
   /** The console acknowledged these events: they need no re-send after a reconnect. */
   async markAcked(events: ReadonlyArray<Pick<StudyEvent, 'id' | 'participant'>>): Promise<void> {
