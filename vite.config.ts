@@ -1,4 +1,5 @@
 import { defineConfig } from 'vite';
+import { resolve } from 'node:path';
 
 // kd-tree-javascript and mnemonist are only imported from the Worker; Vite's dependency scanner does not
 // follow `new URL(..., import.meta.url)` workers, so without this the dev server re-optimises on first load
@@ -27,5 +28,9 @@ export default defineConfig({
   preview: { host: '127.0.0.1', port: 4173, headers: ISOLATION_HEADERS },
   optimizeDeps: { include: ['kd-tree-javascript', 'mnemonist', 'iwer'] },
   worker: { format: 'es' },
-  build: { target: 'es2022', chunkSizeWarningLimit: 1500 },
+  // Pages: the app (index.html) and the researcher's study desk (study.html).
+  build: {
+    target: 'es2022', chunkSizeWarningLimit: 1500,
+    rollupOptions: { input: { main: resolve(import.meta.dirname, 'index.html'), study: resolve(import.meta.dirname, 'study.html') } },
+  },
 });

@@ -6,9 +6,11 @@
 //   ?db=NAME      start with that database (default: boxing)
 //   ?fps=N        ask the headset for N Hz when it offers it (default: 90, the databases' rate)
 //   ?aa=0         no antialiasing (software-rendered test browsers)
+//   ?study=1      study mode (docs/study.md): &config=URL (else the one made active on study.html), &participant=N
 import { Core } from './core/core.ts';
 import { PlayMode } from './modes/play.ts';
 import { SpectateMode } from './modes/spectate.ts';
+import { StudyMode } from './modes/study.ts';
 import type { EmulatorDriver } from './emulate.ts';
 
 const params = new URLSearchParams(location.search);
@@ -31,7 +33,11 @@ async function main(): Promise<void> {
     { enterVr: $<HTMLButtonElement>('enter-vr'), status: $('status'), debug: $('debug'), licence: $('licence') },
     { antialias: params.get('aa') !== '0', xr: !spectator });
   const play = spectator ? null : new PlayMode(core, { emulator, fps: Number(params.get('fps') ?? 0) || 0, db: params.get('db') });
-  const mode = play ?? new SpectateMode(core);
+  const participant = params.get('participant');
+  const study = play && flag('study')
+    ? new StudyMode(core, play, { configUrl: params.get('config'), participant: participant === null ? null : Number(participant) })
+    : null;
+  const mode = study ?? play ?? new SpectateMode(core);
   // Test hooks: the live state object and read-only views, plus the two recovery hooks.
   (window as unknown as { __coolmoves: unknown }).__coolmoves = {
     state: core.state,
@@ -41,6 +47,7 @@ async function main(): Promise<void> {
     mirrorRects: () => core.stage.mirrorRects(),
     crashWorker: () => play?.crashWorker(),
     killWorker: () => play?.killWorker(),
+    study: () => study?.describe().study ?? null,
     determinismProbe: (url: string, clip: number, frames: number) => import('./determinism-probe.ts').then((m) => m.determinismProbe(url, clip, frames)),
   };
   await core.run(mode);

@@ -36,6 +36,15 @@ export interface PanelView {
   rows?: PanelRow[];
 }
 
+/**
+ * Content that replaces the built-in controls (the study mode's screens): its own items and drawing on the
+ * same canvas, so the rays, hover, select and the tests' panelPoint() work unchanged.
+ */
+export interface PanelContent {
+  layout(): PanelItem[];
+  draw(ctx: CanvasRenderingContext2D, items: PanelItem[], hover: Record<PanelHand, string | null>, size: { width: number; height: number }): void;
+}
+
 export interface PanelHit {
   item: PanelItem;
   /** Position within the item, 0…1 left to right (sliders read it). */
@@ -45,7 +54,7 @@ export interface PanelHit {
 
 const PX_W = 800, PX_H = 1280;
 const STYLE_COLS = 3;
-const HOVER_COLORS: Record<PanelHand, string> = { left: '#4fd6ff', right: '#ffd54f', mouse: '#ff9de2' };
+export const HOVER_COLORS: Record<PanelHand, string> = { left: '#4fd6ff', right: '#ffd54f', mouse: '#ff9de2' };
 
 const _inv = new THREE.Matrix4();
 /** hit() returns this one object, refilled (the pointers test every frame; nothing is allocated). */
@@ -63,6 +72,7 @@ export class Panel {
   private readonly texture: THREE.CanvasTexture;
   private readonly hover: Record<PanelHand, string | null> = { left: null, right: null, mouse: null };
   private view: PanelView | null = null;
+  private content: PanelContent | null = null;
   private status: StatusLine[] = [];
   private dirty = true;
 
@@ -90,6 +100,12 @@ export class Panel {
 
   setView(view: PanelView): void { this.view = view; this.dirty = true; }
 
+  /** Replaces the built-in controls with `content` (null: back to the controls). */
+  setContent(content: PanelContent | null): void { this.content = content; this.dirty = true; }
+
+  /** Redraw at the next refresh (custom content changed). */
+  invalidate(): void { this.dirty = true; }
+
   /** The status lines drawn under the controls. */
   setStatus(status: StatusLine[]): void { this.status = status; this.dirty = true; }
 
@@ -101,10 +117,15 @@ export class Panel {
 
   /** Redraws the canvas if anything changed since the last call. */
   refresh(): void {
-    if (!this.dirty || !this.view) return;
+    if (!this.dirty || (!this.view && !this.content)) return;
     this.dirty = false;
-    this.items = layout(this.view);
-    draw(this.ctx, this.view, this.status, this.items, this.hover);
+    if (this.content) {
+      this.items = this.content.layout();
+      this.content.draw(this.ctx, this.items, this.hover, { width: PX_W, height: PX_H });
+    } else {
+      this.items = layout(this.view!);
+      draw(this.ctx, this.view!, this.status, this.items, this.hover);
+    }
     this.texture.needsUpdate = true;
   }
 
@@ -275,19 +296,19 @@ function draw(ctx: CanvasRenderingContext2D, view: PanelView, status: StatusLine
   }
 }
 
-function roundRect(ctx: CanvasRenderingContext2D, x: number, y: number, w: number, h: number, r: number): void {
+export function roundRect(ctx: CanvasRenderingContext2D, x: number, y: number, w: number, h: number, r: number): void {
   ctx.beginPath();
   ctx.roundRect(x, y, Math.max(0, w), h, Math.min(r, h / 2));
 }
 
-function fit(ctx: CanvasRenderingContext2D, text: string, w: number): string {
+export function fit(ctx: CanvasRenderingContext2D, text: string, w: number): string {
   if (ctx.measureText(text).width <= w) return text;
   let t = text;
   while (t.length > 1 && ctx.measureText(t + '…').width > w) t = t.slice(0, -1);
   return t + '…';
 }
 
-function wrap(ctx: CanvasRenderingContext2D, text: string, w: number): string[] {
+export function wrap(ctx: CanvasRenderingContext2D, text: string, w: number): string[] {
   const words = text.split(/\s+/);
   const out: string[] = [];
   let line = '';

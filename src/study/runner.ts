@@ -37,7 +37,7 @@ export class StudyRunner {
   }
 
   /** Opens (or resumes) a participant: replays their log; a block left open by a crash is marked interrupted and restarts. */
-  static async open(o: { config: StudyConfig; participantIndex: number; store: StudyEventStore; clock: RunnerClock; appVersion: string; session: string; mirror?: StudyEventMirror }): Promise<StudyRunner> {
+  static async open(o: { config: StudyConfig; participantIndex: number; store: StudyEventStore; clock: RunnerClock; appVersion: string; session: string; mirror?: StudyEventMirror | null }): Promise<StudyRunner> {
     const r = new StudyRunner(o.config, o.participantIndex, o.store, o.clock, o.appVersion, o.mirror ?? null);
     const past = await o.store.events(r.participant);
     r.state = deriveState(r.plan, past);

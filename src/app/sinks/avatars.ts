@@ -21,6 +21,11 @@ export class AvatarsSink implements FrameSink {
   readonly ik = new SkeletalAvatar({ name: 'IK', color: AVATAR_COLORS.ik });
   /** In the headset: the wearer's own head is hidden from the direct view. */
   firstPerson = false;
+  /**
+   * The study's third-person layout (modes/study.ts): both avatars stand where these offsets put them,
+   * neither in first person. null: the usual layout.
+   */
+  studyLayout: { cm: THREE.Vector3; ik: THREE.Vector3 } | null = null;
   constructor(stage: Stage, private readonly state: LiveState) {
     for (const a of [this.cm, this.ik]) { stage.scene.add(a.group); stage.mirror.reflected.add(a.mirrorGroup); }
     this.cm.visible = false;
@@ -37,9 +42,11 @@ export class AvatarsSink implements FrameSink {
     const legs = (f.flags & FrameFlag.Legs) !== 0;
     const both = cmShown && ikShown;
     this.cm.showLegs = legs; this.ik.showLegs = legs;
-    this.ik.offset.copy(both ? IK_SIDE_OFFSET : _zero);
-    this.ik.firstPerson = this.firstPerson && !both;
-    this.cm.firstPerson = this.firstPerson;
+    const study = this.studyLayout;
+    this.ik.offset.copy(study ? study.ik : both ? IK_SIDE_OFFSET : _zero);
+    this.cm.offset.copy(study ? study.cm : _zero);
+    this.ik.firstPerson = this.firstPerson && !both && !study;
+    this.cm.firstPerson = this.firstPerson && !study;
     if (ikShown && !this.ik.update(f.ik)) this.state.nonFinitePoses++;
     if (cmShown && !this.cm.update(f.coolmoves)) this.state.nonFinitePoses++;
     this.cm.visible = cmShown;

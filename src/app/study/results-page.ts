@@ -41,11 +41,17 @@ const fmt = (p: number | null) => (p === null ? 'n/a' : p < 0.001 ? '< .001' : p
 
 function render(): void {
   const t = $<HTMLTableElement>('participants');
-  t.innerHTML = '<tr><th>participant</th><th>protocol</th><th>events</th><th>answers</th><th>config</th><th>app</th></tr>';
+  t.innerHTML = '<tr><th>participant</th><th>protocol</th><th>events</th><th>answers</th><th>config</th><th>app</th><th>export</th></tr>';
   const rows = [...files.values()].flatMap((d) => answerRows(d));
   for (const d of files.values()) {
     const tr = t.insertRow();
     for (const v of [d.participant, d.config.protocol, d.events.length, answerRows(d).length, d.configHash, d.appVersion]) tr.insertCell().textContent = String(v);
+    const cell = tr.insertCell();
+    const json = document.createElement('button'); json.textContent = 'JSON'; json.dataset.export = `${d.participant}.json`;
+    json.onclick = () => download(`${d.participant}.json`, JSON.stringify(d, null, 1) + '\n');
+    const csv = document.createElement('button'); csv.textContent = 'CSV'; csv.dataset.export = `${d.participant}.csv`;
+    csv.onclick = () => download(`${d.participant}.csv`, toCsv(answerRows(d)), 'text/csv');
+    cell.append(json, csv);
   }
   last = analyse(rows);
   ($<HTMLButtonElement>('download-csv')).disabled = ($<HTMLButtonElement>('download-json')).disabled = rows.length === 0;
