@@ -3,7 +3,7 @@
 // drawn by the app's sinks, and encoded byte for byte by src/stream/format.ts for the relay and the
 // recorder. docs/stream-format.md specifies the bytes.
 import { POSE_FLOATS } from '../engine/skeleton.ts';
-import { createInputFrame } from '../engine/types.ts';
+import { createInputFrame, IN_HEAD_POS, IN_LEFT_TRACKED } from '../engine/types.ts';
 
 /** Bits of StreamFrame.flags. */
 export const FrameFlag = {
@@ -49,6 +49,15 @@ export function createStreamFrame(): StreamFrame {
     coolmoves: new Float32Array(POSE_FLOATS), ik: new Float32Array(POSE_FLOATS),
     flags: 0, engineState: EngineState.idle, matchWeight: 0, engineMs: 0, workerLatencyMs: 0,
   };
+}
+
+/**
+ * Rounds the input frame's poses (not its time or flags) to float32, the precision the stream stores,
+ * so that the input a recording holds is exactly the input the engine saw and a re-run can be compared
+ * bit for bit. The change is below 0.25 µm at room scale.
+ */
+export function roundInputToStreamPrecision(input: Float64Array): void {
+  for (let i = IN_HEAD_POS; i < IN_LEFT_TRACKED; i++) input[i] = Math.fround(input[i]);
 }
 
 /** Copies every field of `from` into `to` (no allocation). */

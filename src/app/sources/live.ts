@@ -5,7 +5,7 @@
 //         → the StreamFrame, with the display flags the user chose (settings.ts)
 import { EngineClient } from '../../worker/client.ts';
 import { createInputFrame, type PoseSolver } from '../../engine/types.ts';
-import { EngineState, FrameFlag, type StreamFrame } from '../../stream/frame.ts';
+import { EngineState, FrameFlag, roundInputToStreamPrecision, type StreamFrame } from '../../stream/frame.ts';
 import { ArmResolver } from '../arm-resolve.ts';
 import { frameIsFinite } from '../xr-input.ts';
 import type { Settings } from '../settings.ts';
@@ -39,6 +39,7 @@ export class LiveSource implements FrameSource {
     const input = this.inputFrame;
     if (!this.input.read(ctx, input)) return false;
     if (!frameIsFinite(input)) { this.state.nonFinitePoses++; return false; }
+    roundInputToStreamPrecision(input);
     this.onInput?.(input);
     const engine = this.engine;
     engine.post(input, ctx.now);
