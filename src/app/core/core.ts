@@ -6,6 +6,8 @@
 // It is renderer.setAnimationLoop's callback, so in a headset it runs once per XR frame with that
 // frame's XRFrame, as in the WebXR samples.
 import { createStreamFrame } from '../../stream/frame.ts';
+import type { EventTypeName, StreamEvent } from '../../stream/format.ts';
+import { IN_TIME } from '../../engine/types.ts';
 import { RateMeter } from '../xr-input.ts';
 import { AvatarsSink } from '../sinks/avatars.ts';
 import { RoomSink } from '../sinks/room.ts';
@@ -33,6 +35,7 @@ export class Core {
   private mode: Mode | null = null;
   private readonly ctx: FrameContext = { now: 0, dt: 0, timeMs: 0, xrFrame: undefined };
   private lastFrameMs = 0;
+  private eventSeq = 0;
   private mouseDown: { x: number; y: number } | null = null;
 
   constructor(readonly container: HTMLElement, readonly dom: PageDom, opts: { antialias: boolean; xr: boolean }) {
@@ -48,6 +51,13 @@ export class Core {
     this.installDomHandlers(mode);
     this.stage.renderer.setAnimationLoop((t, f) => this.tick(t, f));
     await mode.start();
+  }
+
+  /** Hands an event (stamped with the session time and the wall clock) to every sink of the mode that takes events. */
+  emit(type: EventTypeName, data: Record<string, unknown>): StreamEvent {
+    const e: StreamEvent = { type, seq: this.eventSeq = (this.eventSeq + 1) >>> 0, time: this.frame.input[IN_TIME], wallMs: Date.now(), data };
+    for (const s of this.mode?.sinks ?? []) s.event?.(e);
+    return e;
   }
 
   /** The panel and the page's status line show the mode's status again (call after any change). */

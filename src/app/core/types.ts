@@ -1,6 +1,7 @@
 // The app's shape (docs/app.md "Architecture"): one core owns the renderer, the scene and the frame
 // loop; each frame the page mode's source fills a StreamFrame and the mode's sinks consume it.
 import type { StreamFrame } from '../../stream/frame.ts';
+import type { StreamEvent } from '../../stream/format.ts';
 import type { StatusLine } from '../panel.ts';
 
 /** What every source and sink is told about the frame being drawn. One object, refilled each frame. */
@@ -23,6 +24,8 @@ export interface FrameSource {
 /** Consumes the frame a source produced: draws it, sends it, records it. */
 export interface FrameSink {
   consume(frame: StreamFrame, ctx: FrameContext): void;
+  /** Events (database, settings, calibration, study, session): sinks that send or store them take them here. */
+  event?(e: StreamEvent): void;
 }
 
 /** An input source of the play mode: fills the engine's input frame (XR session, database clip, idle). */

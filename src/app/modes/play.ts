@@ -12,7 +12,8 @@ import {
   attributionLine, DEFAULT_SETTINGS, defaultDatabase, needsAttribution, parseIndex, prettyName,
   type AvatarChoice, type DbEntry, type Settings,
 } from '../settings.ts';
-import { BroadcastSink } from '../broadcast.ts';
+import { BroadcastTransport } from '../broadcast.ts';
+import { StreamSink } from '../stream-out.ts';
 import { ClipSource } from '../sources/clip.ts';
 import { LiveSource } from '../sources/live.ts';
 import { rayFromPose, XrSessionSource } from '../sources/xr-session.ts';
@@ -41,6 +42,8 @@ export class PlayMode implements Mode {
   readonly engine = new EngineClient();
   readonly live: LiveSource;
   readonly sinks: FrameSink[];
+  /** The stream to spectators (and, through its transports, the relay). */
+  readonly stream: StreamSink;
   /** Rows other features add to the panel (see PanelRow); redrawn by panelDirty(). */
   readonly panelRows: PanelRow[] = [];
   /** Handlers for panel ids by prefix, tried before the built-in ones (e.g. 'relay:' → the relay's). */
@@ -56,13 +59,15 @@ export class PlayMode implements Mode {
   private retry = { name: '', attempt: 0, timer: 0 as ReturnType<typeof setTimeout> | 0 };
   private loadToken = 0;
   private debugShownAt = 0;
+  private lastSettings = '';
 
   constructor(private readonly core: Core, private readonly opts: PlayOptions) {
     this.xr = new XrSessionSource(core.stage, core.state, core.rate);
     this.clip = new ClipSource(() => this.settings.height);
     this.live = new LiveSource(this.engine, this.ik, this.settings, core.state, this.clip);
     this.live.onInput = (input) => this.watchTPose(input);
-    this.sinks = [core.avatars, core.room, new BroadcastSink()];
+    this.stream = new StreamSink([new BroadcastTransport()]);
+    this.sinks = [core.avatars, core.room, this.stream];
     this.engine.on('status', (s) => this.onEngineStatus(s));
     this.engine.on('error', (s) => this.onEngineError(s));
     this.applyBody();
@@ -74,6 +79,8 @@ export class PlayMode implements Mode {
   // ---- start-up ----
 
   async start(): Promise<void> {
+    this.lastSettings = ''; // the constructor's applySettings ran before the core had this mode's sinks
+    this.applySettings();
     this.setupEnterVr();
     try {
       const res = await fetch(`${import.meta.env.BASE_URL}motiondb/index.json`);
@@ -148,6 +155,7 @@ export class PlayMode implements Mode {
     session.addEventListener('end', () => this.onSessionEnd());
     session.addEventListener('frameratechange', () => { state.sessionFps = session.frameRate ?? null; this.panelDirty(); });
     if (this.core.dom.enterVr) this.core.dom.enterVr.textContent = 'Exit VR';
+    this.core.emit('session', { state: 'start', source: 'headset' });
     // Ask for the rate that suits the device; the engine resamples whatever we get, and the overlay shows it.
     const rate = chooseFrameRate(session.supportedFrameRates, this.opts.fps);
     state.targetFps = rate;
@@ -163,6 +171,7 @@ export class PlayMode implements Mode {
     const { stage, state } = this.core;
     this.session = null;
     state.mode = 'desktop';
+    this.core.emit('session', { state: 'end', source: 'headset' });
     this.live.input = this.clip;
     this.live.headset = false;
     this.core.avatars.firstPerson = false;
@@ -205,6 +214,7 @@ export class PlayMode implements Mode {
     this.retry.timer = 0;
     const url = new URL(`${import.meta.env.BASE_URL}motiondb/${entry.file}`, location.href).href;
     const token = ++this.loadToken;
+    this.core.emit('database', { name, kind: entry.kind, activity: entry.activity, style: entry.style });
     this.applySettings();
     msg.set(`Loading ${prettyName(entry)}…`, 'info');
 
@@ -279,6 +289,7 @@ export class PlayMode implements Mode {
     if (d.state === 'done') {
       this.settings.armSpan = d.armSpan;
       this.applyBody();
+      this.core.emit('calibration', { height: this.settings.height, armSpan: this.settings.armSpan });
       this.core.messages.note(`calibrated arm span ${d.armSpan.toFixed(2)} m`);
       this.panelDirty();
     } else if (d.state === 'timeout') {
@@ -308,6 +319,9 @@ export class PlayMode implements Mode {
     if (!s.debug) stage.debugLabel.set('');
     if (dom.licence) dom.licence.textContent = entry && needsAttribution(entry) ? attributionLine(entry) : '';
     this.panelDirty();
+    const shown = { avatars: s.avatars, legs: s.legs, mirror: s.mirror, strength: s.strength };
+    const json = JSON.stringify(shown);
+    if (json !== this.lastSettings) { this.lastSettings = json; this.core.emit('settings', shown); }
   }
 
   /** The panel shows the current settings, databases, rows and status again. */
@@ -351,6 +365,7 @@ export class PlayMode implements Mode {
     else if (id === 'calibrate') {
       s.height = Math.min(2.3, Math.max(1.0, heightFromEyes(this.live.input.eyeHeight)));
       this.applyBody();
+      this.core.emit('calibration', { height: s.height, armSpan: s.armSpan });
       // The arms can't be out while aiming at the button: the press arms the T-pose detector.
       this.tpose.start(this.live.inputFrame[IN_TIME], s.height);
       this.core.messages.note(`calibrated height ${s.height.toFixed(2)} m; now hold a T-pose (arms out, level) to measure the arm span`);

@@ -1,7 +1,8 @@
 // Spectate: a third-person view of what a driving page draws. The source is the stream from another
 // tab of this browser (broadcast.ts); the sinks draw the avatars, the room and the controllers and make
 // the orbit camera follow the avatar. No engine, no panel.
-import { BroadcastSource } from '../broadcast.ts';
+import { BroadcastListener } from '../broadcast.ts';
+import { StreamReceiver } from '../stream-in.ts';
 import { ControllersSink, FollowCameraSink } from '../sinks/follow.ts';
 import { DEFAULT_SETTINGS } from '../settings.ts';
 import type { Core } from '../core/core.ts';
@@ -12,7 +13,8 @@ import type { StreamFrame } from '../../stream/frame.ts';
 export class SpectateMode implements Mode {
   readonly sinks: FrameSink[];
   readonly source: FrameSource;
-  private readonly relay = new BroadcastSource();
+  private readonly relay = new StreamReceiver();
+  private readonly local = new BroadcastListener(this.relay);
 
   constructor(private readonly core: Core) {
     core.state.mode = 'spectator';
