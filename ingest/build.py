@@ -12,11 +12,12 @@ from .clean import Broken, find_broken
 from .contacts import CONTACT_POINTS, CONTACT_VERSION, ContactThresholds, contact_bits, foot_contacts, summary
 from .config import BuildConfig, DbSpec
 from .correlation import hand_foot_correlation
+from .floor import floor_height
 from .features import (DIMS, GROUPS, WINDOW, fit_normaliser, fit_pca, raw_features, resample_positions,
                        resample_quats, to_feature_frame, window_ends, window_samples)
 from .rotations import matrix_to_quat, yaw_of_quat
-from .skeleton import (HEAD, JOINTS, LEFT_HAND, PARENTS, RIGHT_HAND, Mapping, detect, drops_first_frame,
-                       has_head_top, subject_id, to_canonical, tpose_height)
+from .skeleton import (HEAD, JOINTS, LEFT_HAND, PARENTS, RIGHT_HAND, Mapping, check_distinct, detect,
+                       drops_first_frame, has_head_top, subject_id, to_canonical, tpose_height)
 
 
 @dataclass
@@ -64,10 +65,11 @@ class Trial:
 
 
 def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping] | None = None,
-                  source_name: str | None = None, contact: dict | None = None) -> Trial:
+                  source_name: str | None = None, contact: dict | None = None, floor_rule: str = "median") -> Trial:
     """Parse, map, clean, resample and score one trial. `source_name` is how META names the file
     (its path under the source folder); the file name by default. `contact` overrides some of the
-    skeleton table's contact thresholds (an activity's "contact" in activities.json)."""
+    skeleton table's contact thresholds (an activity's "contact" in activities.json). `floor_rule`:
+    how the floor is found (ingest/floor.py; an activity's "floor")."""
     bvh = parse(path)
     m = detect(bvh, tables)
     first = 1 if drops_first_frame(bvh, m) else 0
@@ -76,12 +78,7 @@ def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping
     pts = np.concatenate([can.positions, can.head_end[:, None]], axis=1)
     segments, broken = find_broken(bvh.motion[first:], pts[first:], fs, first, cfg.max_speed, cfg.frozen_min_repeats)
     clean_idx = np.concatenate([np.arange(a, b + 1) for a, b in segments]) if segments else np.array([], int)
-    if clean_idx.size == 0:
-        floor = 0.0
-    else:
-        # The floor: the median over clean frames of the lowest foot point. In most frames a foot
-        # stands on the floor, so the median ignores jumps and the odd foot dipping below (06_13).
-        floor = float(np.median(can.foot_points[clean_idx, :, 1].min(axis=1)))
+    floor = floor_height(can.foot_points[clean_idx, :, 1].min(axis=1), floor_rule)
     if first == 1:
         height, height_from = tpose_height(bvh, m, 0), "tpose"
     elif m.tpose_channels is not None and len(m.tpose_channels) == bvh.motion.shape[1]:
@@ -109,6 +106,7 @@ def process_trial(path: Path, trial: str, cfg: BuildConfig, tables: list[Mapping
     tr.contact_thresholds = thresholds
     for k, (a, b, pos, q) in enumerate(pieces):
         name = trial if len(pieces) == 1 else f"{trial}.{k + 1}"
+        check_distinct(pos, m, name, str(path))
         tr.clips.append(Clip(name, trial, tr.source, a, b - a + 1, pos, q,
                              foot_contacts(pos, cfg.sample_rate, thresholds)))
     if not tr.clips:
@@ -251,6 +249,7 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
                          "poseScale": float(pscale), "featureScales": [float(feats["left"][1]), float(feats["right"][1])]},
         "pcaExplainedVariance": explained,
         "build": cfg.as_json(),
+        "floorRule": spec.floor,
         "cleaning": [{"trial": t.trial, "tposeDropped": t.tpose_dropped, "floorY": _r(t.floor, 4),
                       "broken": [b.as_json() for b in t.broken], "droppedClips": t.dropped} for t in trials],
         "rejected": [{"trial": t.trial, "correlation": _r(t.correlation, 4), "reason": t.reason}

@@ -47,7 +47,7 @@ https://creativecommons.org/licenses/by-nc/4.0/ .
   skeleton, converted to head-relative joint positions in metres, windowed and featurised
   (see `docs/ingest.md`).
 
-The CMU databases (`boxing.cmdb`, `basketball.cmdb`, `running.cmdb`) are not covered by this file:
+The CMU databases (`boxing.cmdb`, `basketball.cmdb`, `climbing.cmdb`, `running.cmdb`) are not covered by this file:
 the data used in them was obtained from mocap.cs.cmu.edu. The database was created with funding from
 NSF EIA-0196217.
 """
@@ -103,7 +103,7 @@ def build_all(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path = 
                 rel = path.relative_to(source).as_posix()
             except ValueError:
                 rel = path.name
-            t = process_trial(path, trial, cfg, tables, rel, spec.contact)
+            t = process_trial(path, trial, cfg, tables, rel, spec.contact, spec.floor)
             trials.append(t)
             log(progress_line(t))
             for c in t.clips:

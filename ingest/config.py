@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from .errors import IngestError
+from .floor import FLOOR_RULES
 
 CATALOGUE = Path(__file__).parent / "activities.json"
 
@@ -62,6 +63,9 @@ class DbSpec:
     augmentation: tuple[float, ...] | None = None
     # Foot-contact thresholds that replace the skeleton table's (activities.json "contact"; contacts.py).
     contact: dict | None = None
+    # How the floor is found in each trial (ingest/floor.py; activities.json "floor"): "floorFrames" where
+    # the feet spend much of the trial off the floor (climbing a ladder).
+    floor: str = "median"
 
 
 _STYLE_FILE = re.compile(r"^(?P<prefix>.+?)_(?P<motion>[^_]+)_(?P<style>[^_]+)_(?P<take>\d+)\.bvh$")
@@ -82,6 +86,12 @@ def _augmentation(value, activity: str) -> tuple[float, ...] | None:
     return tuple(float(a) for a in value)
 
 
+def _floor(value, activity: str) -> str:
+    if value not in FLOOR_RULES:
+        raise IngestError(f"activities.{activity}.floor must be one of {list(FLOOR_RULES)}, not {value!r}")
+    return value
+
+
 def plan(source_root: Path, catalogue: dict) -> list[DbSpec]:
     """Resolve the catalogue against the files present under `source_root`. Activities with no
     trial present produce no database (their trials are listed as missing); styles are discovered
@@ -94,7 +104,8 @@ def plan(source_root: Path, catalogue: dict) -> list[DbSpec]:
         spec = DbSpec(activity, "activity", activity, None, entry["source"], src["licence"], src["attribution"],
                       mirror_windows=bool(entry.get("mirrorWindows", True)),
                       augmentation=_augmentation(entry.get("augmentation"), activity),
-                      contact=entry.get("contact"))
+                      contact=entry.get("contact"),
+                      floor=_floor(entry.get("floor", "median"), activity))
         for trial in sorted(set(entry["trials"])):
             found = next((source_root / d / f"{trial}.bvh" for d in src["dirs"]
                           if (source_root / d / f"{trial}.bvh").is_file()), None)

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .bvh import Bvh, forward_kinematics
-from .errors import IngestError
+from .errors import CoincidentJointsError, IngestError
 
 # Same order and parents as src/engine/skeleton.ts.
 JOINTS: list[str] = [
@@ -48,6 +48,9 @@ class Mapping:
     rest_right: tuple[str, str]
     tpose_channels: tuple[float, ...] | None = None  # a reference T-pose for files that have none
     contact: dict | None = None  # foot-contact thresholds (contacts.ContactThresholds.from_json), None = defaults
+    # Groups of canonical joints the source skeleton genuinely puts at one point (CMU's clavicles start at
+    # the top of the chest); any other pair that coincides over a whole clip is an error (check_distinct).
+    coincident: tuple[frozenset[str], ...] = ()
 
     @property
     def known(self) -> set[str]:
@@ -69,8 +72,42 @@ def load_tables(directory: Path = TABLE_DIR) -> list[Mapping]:
             rest_up=tuple(d["restFacing"]["up"]), rest_right=tuple(d["restFacing"]["right"]),
             tpose_channels=tuple(d["tposeChannels"]) if "tposeChannels" in d else None,
             contact=d.get("contact"),
+            coincident=_coincident(d.get("coincident", []), str(p)),
         ))
     return tables
+
+
+def _coincident(groups, path: str) -> tuple[frozenset[str], ...]:
+    out = []
+    for g in groups:
+        joints = g.get("joints") if isinstance(g, dict) else None
+        if not isinstance(joints, list) or len(joints) < 2 or not all(j in J for j in joints):
+            raise IngestError(f"\"coincident\" groups must list two or more canonical joints, not {g!r}", path)
+        if not isinstance(g.get("why"), str) or not g["why"].strip():
+            raise IngestError(f"\"coincident\" group {joints} must say why (\"why\")", path)
+        out.append(frozenset(joints))
+    return tuple(out)
+
+
+# Two joints closer than this over every frame of a clip are one point: far below any bone (the shortest
+# mapped CMU bone, the neck, is 8 cm) and far above float noise (zero-length bones give exactly 0).
+COINCIDENT_M = 1e-4
+
+
+def check_distinct(positions: np.ndarray, m: Mapping, clip: str, path: str | None = None) -> None:
+    """Raise CoincidentJointsError when two canonical joints stay within COINCIDENT_M of each other over
+    the whole clip (positions: (F, 21, 3) metres), unless the table declares them coincident."""
+    n = len(JOINTS)
+    for a in range(n):
+        # Largest distance over the clip from joint a to each later joint, in one pass per joint.
+        far = np.linalg.norm(positions[:, a + 1:] - positions[:, a:a + 1], axis=2).max(axis=0)
+        for k in np.flatnonzero(far < COINCIDENT_M).tolist():
+            b = a + 1 + k
+            pair = {JOINTS[a], JOINTS[b]}
+            if any(pair <= g for g in m.coincident):
+                continue
+            raise CoincidentJointsError((JOINTS[a], JOINTS[b]), (m.joints[JOINTS[a]], m.joints[JOINTS[b]]),
+                                        clip, m.name, float(far[k]), path)
 
 
 def detect(bvh: Bvh, tables: list[Mapping] | None = None) -> Mapping:

@@ -40,6 +40,12 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     const engine = createEngine(db, { params: { kLeft: 1, kRight: 1 } });
     const clip = 0;
     const c = db.meta.clips[clip];
+    // Only this clip's subject searchable (boxing has two boxers): the bones are then the subject's own
+    // proportions, not the mean of both, so its own windows reproduce its own poses.
+    const keep = new Uint8Array(db.windows);
+    for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === c.subject ? 1 : 0;
+    expect(keep.includes(0)).toBe(true);
+    engine.keepWindows(keep);
     engine.setBody({ height: db.meta.subjects[c.subject].height, armSpan: 0 });
     // The frames that end one of this clip's own windows (at the captured speed).
     const ends = new Set<number>();
@@ -118,7 +124,7 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     let dropped = 0;
     for (let w = 0; w < db.windows; w++) {
       const f = db.windowFrame[w];
-      const overlaps = f >= from && f - size + 1 < to;
+      const overlaps = db.windowClip[w] === 0 && f >= from && f - size + 1 < to;
       expect(kept[w], `window ${w} ending at ${f}`).toBe(overlaps ? 0 : 1);
       dropped += overlaps ? 1 : 0;
     }

@@ -27,7 +27,7 @@ def build(tmp_path, text):
     with redirect_stdout(buf):
         build_all(src, tmp_path / "out", BuildConfig())
     idx = json.loads((tmp_path / "out" / "index.json").read_text())
-    db = mdb.read((tmp_path / "out" / "climb_ladder.cmdb").read_bytes())
+    db = mdb.read((tmp_path / "out" / "climbing.cmdb").read_bytes())
     return buf.getvalue(), idx, db
 
 
@@ -39,7 +39,7 @@ def test_split_trial_gives_numbered_clips(tmp_path, tiny_bvh):
     assert clips[1]["poseOffset"] == clips[0]["frames"]
     assert set(db.wind[:, 1].tolist()) == {0, 1}
     assert "zero 30-31 (2)" in log and "clips 2" in log
-    assert idx["broken"] == [{"database": "climb_ladder", "trial": "13_33", "frames": 2,
+    assert idx["broken"] == [{"database": "climbing", "trial": "13_33", "frames": 2,
                               "ranges": [{"kind": "zero", "start": 30, "end": 31}]}]
 
 

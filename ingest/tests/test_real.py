@@ -23,7 +23,7 @@ from ingest.cli import build_all
 from .conftest import MOCAP, needs_mocap
 
 pytestmark = needs_mocap
-CMU = ["basketball", "boxing", "running"]
+CMU = ["basketball", "boxing", "climbing", "running"]
 MiB = 1024 * 1024
 
 
@@ -41,15 +41,30 @@ def test_cmu_tpose_heights(real_build):
         b = parse(f)
         m = detect(b)
         assert m.name == "cmu-hahne" and is_tpose_frame(b, 0), f.name
-        assert 1.4 <= tpose_height(b, m, 0) <= 2.0, f.name
+        assert 1.3 <= tpose_height(b, m, 0) <= 2.0, f.name  # 143 is the shortest: 1.32 m in CMU units
     b = parse(MOCAP / "cmu" / "bvh-3dsmax" / "102_01.bvh")
     m = detect(b)
     assert m.name == "cmu-3dsmax" and not is_tpose_frame(b, 0)  # 102_01's frame 1 is motion
     subjects = {s["id"]: s for n in CMU for s in db(out, n).meta["subjects"]}
-    assert sorted(subjects) == ["02", "06", "09", "102"]
-    for sid in ("02", "06", "09"):
-        assert subjects[sid]["heightFrom"] == "tpose" and 1.4 <= subjects[sid]["height"] <= 2.0
+    assert sorted(subjects) == ["02", "06", "09", "102", "14", "143", "144"]
+    for sid in ("02", "06", "09", "14", "143", "144"):
+        assert subjects[sid]["heightFrom"] == "tpose" and 1.3 <= subjects[sid]["height"] <= 2.0
     assert subjects["102"]["heightFrom"] == "referenceTpose" and 1.3 <= subjects["102"]["height"] <= 2.0
+
+
+def test_distinct_joints_in_every_database(real_build):
+    """19 distinct points in the CMU databases (the clavicles start at the chest), 21 in Bandai-Namco's."""
+    _, out, _ = real_build
+    for p in sorted(out.glob("*.cmdb")):
+        d = mdb.read(p.read_bytes())
+        w = world(d)
+        for c in d.meta["clips"]:
+            x = w[c["poseOffset"]:c["poseOffset"] + c["frames"]]
+            far = np.linalg.norm(x[:, :, None] - x[:, None, :], axis=3).max(axis=0)
+            pairs = {(a, b) for a in range(21) for b in range(a + 1, 21) if far[a, b] < 1e-3}
+            want = {(J["chest"], J["leftShoulder"]), (J["chest"], J["rightShoulder"]),
+                    (J["leftShoulder"], J["rightShoulder"])} if d.meta["sources"] == ["cmu"] else set()
+            assert pairs == want, (p.name, c["name"], pairs)
 
 
 def test_feet_on_the_floor_in_standing_frames(real_build):
@@ -64,6 +79,9 @@ def test_feet_on_the_floor_in_standing_frames(real_build):
             pts = w[:, feet][np.arange(len(w)), low]
             speed = np.r_[np.inf, np.linalg.norm(np.diff(pts, axis=0), axis=1) * 90.0]
             standing = speed < 0.3  # the lowest foot joint is planted
+            if name == "climbing":  # planted on a rung is not on the floor: only the frames at the bottom
+                standing &= fy.min(axis=1) < np.quantile(fy.min(axis=1), 0.05) + 0.05
+                assert fy.min() > -0.03 and fy.min(axis=1).max() > 0.5, c["name"]  # rungs are climbed, nothing sinks
             assert standing.sum() > 0.1 * len(w), c["name"]
             y = fy.min(axis=1)[standing]
             assert np.quantile(np.abs(y), 0.95) < 0.10, (c["name"], np.quantile(np.abs(y), 0.95))
@@ -99,8 +117,9 @@ def test_sizes_summary_and_time(real_build):
         assert by[name]["bytes"] <= 4 * MiB and (out / f"{name}.cmdb").stat().st_size == by[name]["bytes"]
         assert re.search(rf"^{name}\s+{by[name]['trials']}\s+{by[name]['clips']}\s+{by[name]['frames']}\s+"
                          rf"{by[name]['windows']}\s+{by[name]['bytes']}$", log, re.M)
-    assert by["boxing"]["trials"] == 1 and by["basketball"]["trials"] == 14 and by["basketball"]["subjects"] == 2
+    assert by["boxing"]["trials"] == 2 and by["boxing"]["subjects"] == 2 and by["basketball"]["trials"] == 14 and by["basketball"]["subjects"] == 2
     assert by["running"]["trials"] == 11 and by["running"]["subjects"] == 2
+    assert by["climbing"]["trials"] == 2 and by["climbing"]["subjects"] == 2
     assert re.search(r"rebuild time \d+\.\d s", log)
     assert res["elapsed"] < 60
 
@@ -109,7 +128,7 @@ def test_index_licences_missing_and_styles(real_build):
     res, out, _ = real_build
     idx = json.loads((out / "index.json").read_text())
     names = [e["name"] for e in idx["databases"]]
-    assert names == sorted(names[:3]) + names[3:] and set(CMU) <= set(names)
+    assert names == sorted(names[:4]) + names[4:] and set(CMU) <= set(names)
     styles = [e for e in idx["databases"] if e["kind"] == "style"]
     assert {e["activity"] for e in styles} == {"walk", "run"}
     assert len({e["style"] for e in styles if e["activity"] == "run"}) == 15
@@ -121,8 +140,8 @@ def test_index_licences_missing_and_styles(real_build):
     for e in idx["databases"]:
         if e["sources"] == ["cmu"]:
             assert "mocap.cs.cmu.edu" in e["attribution"] and "NSF EIA-0196217" in e["attribution"]
-    assert "climb_ladder" in idx["missing"] and "swimming" in idx["missing"] and "14_01" in idx["missing"]["boxing"]
-    assert "climb_ladder" not in names and "swimming" not in names
+    assert "13_33" in idx["missing"]["climbing"] and "swimming" in idx["missing"] and "14_01" in idx["missing"]["boxing"]
+    assert "climbing" in names and "swimming" not in names
     for r in idx["rejected"]:
         assert r["correlation"] < 0.1 or "window" in r["reason"]
 
