@@ -23,9 +23,10 @@ export interface ReplayClip { index: number; name: string; frames: number }
 
 /**
  * What to replay: the longest clip that holds at most half of the database's frames, held out of the
- * search. A database of a single clip (boxing's 02_05, each Bandai-Namco style) replays the second half
- * of its clip, and only that half (with the windows overlapping it) is left out of the search: the
- * paper's protocol for an activity with a single trial, split in time.
+ * search (boxing: 02_05 against 144_21; climbing: 143_37 against 14_34). A database of a single clip
+ * (each Bandai-Namco style) replays the second half of its clip, and only that half (with the windows
+ * overlapping it) is left out of the search: the paper's protocol for an activity with a single trial,
+ * split in time.
  */
 export function chooseReplayClip(db: MotionDatabase): { clip: number; heldOut: boolean; from: number; to: number } {
   const clips = db.meta.clips;

@@ -29,7 +29,7 @@ describe('desktop page', () => {
     const s0 = await snapshot(page);
     expect(s0.state.mode).toBe('desktop');
     expect(s0.database).toBe('boxing');
-    // boxing.cmdb holds a single clip: its second half is replayed and left out of the search.
+    // boxing.cmdb holds two boxers: 02_05 is replayed, held out of the search, against 144_21's windows.
     expect(s0.state.replayClip).toBe('02_05');
     expect(s0.state.replayHeldOut).toBe(true);
     await expectMoving();
