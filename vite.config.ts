@@ -28,9 +28,9 @@ export default defineConfig({
   preview: { host: '127.0.0.1', port: 4173, headers: ISOLATION_HEADERS },
   optimizeDeps: { include: ['kd-tree-javascript', 'mnemonist', 'iwer'] },
   worker: { format: 'es' },
-  // Pages: the app (index.html) and the researcher's study desk (study.html).
+  // Pages: the app (index.html), the researcher's study desk (study.html) and the crowd study (crowd.html).
   build: {
     target: 'es2022', chunkSizeWarningLimit: 1500,
-    rollupOptions: { input: { main: resolve(import.meta.dirname, 'index.html'), study: resolve(import.meta.dirname, 'study.html') } },
+    rollupOptions: { input: { main: resolve(import.meta.dirname, 'index.html'), study: resolve(import.meta.dirname, 'study.html'), crowd: resolve(import.meta.dirname, 'crowd.html') } },
   },
 });

@@ -318,3 +318,11 @@ describe('exports and statistics', () => {
     expect(readFileSync(join(out, 'fig7-agency.svg'), 'utf8')).toContain('<svg');
   });
 });
+
+describe('app version', () => {
+  it('the version written into study data is package.json\'s', async () => {
+    const { APP_VERSION } = await import('../src/study/version.ts');
+    const pkg = JSON.parse(readFileSync(new URL('../package.json', import.meta.url), 'utf8'));
+    expect(APP_VERSION).toBe(pkg.version);
+  });
+});

@@ -29,7 +29,8 @@ function step(s: Omit<Step, 'index'>, list: Step[]): void { list.push({ ...s, in
 export function buildPlan(c: StudyConfig, p: number): Step[] {
   const list: Step[] = [];
   const none = { activity: null, condition: 'both' as Condition, coolmovesSide: null, seconds: 0, questions: null, clip: null };
-  step({ ...none, label: 'instructions', kind: 'instructions' }, list);
+  // The crowd page's own text is its instructions; in the headset they are a step of their own.
+  if (c.protocol !== 'crowd') step({ ...none, label: 'instructions', kind: 'instructions' }, list);
   if (c.protocol === 'agency') {
     const order = activityOrder(c.order, c.activities.length, p, c.seed);
     order.forEach((ai, pos) => {

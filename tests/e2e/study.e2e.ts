@@ -17,7 +17,7 @@ const log = new ErrorLog();
 beforeAll(async () => {
   browser = await launch();
   context = await browser.newContext({ viewport: VIEWPORT, acceptDownloads: true });
-  await context.route('**/e2e-study.json', (r) => r.fulfill({ contentType: 'application/json', body: JSON.stringify(CONFIG) }));
+  await context.route((u) => u.pathname === '/e2e-study.json', (r) => r.fulfill({ contentType: 'application/json', body: JSON.stringify(CONFIG) }));
 });
 afterAll(async () => { await browser?.close(); });
 

@@ -22,11 +22,12 @@ import type { Core } from '../core/core.ts';
 import type { FrameContext, FrameSink, Mode } from '../core/types.ts';
 import type { StatusLine } from '../panel.ts';
 import type { PlayMode } from './play.ts';
+import { APP_VERSION } from '../../study/version.ts';
 
 /** One colour for both avatars, so colour cannot tell the conditions apart (config.paperColours restores blue/white). */
 export const NEUTRAL_AVATAR_COLOR = 0xb9bec7;
 const FRONT = 1.8, HALF_GAP = 0.55;
-export const APP_VERSION = '0.1.0';
+
 
 export interface StudyOptions {
   /** ?config=URL, else the configuration made active on study.html. */
