@@ -86,7 +86,12 @@ export interface AccentuatorOptions {
 
 const MAX_K = 64;
 // Slots of Accentuator.f.
-const F_DT = 0, F_LAST_TIME = 1, F_FALLBACK = 2, F_MIX = 3, F_T0 = 4, F_HEAD_Y = 5, F_TO_DB = 6, F_SLOTS = 7;
+const F_DT = 0, F_LAST_TIME = 1, F_FALLBACK = 2, F_MIX = 3, F_T0 = 4, F_HEAD_Y = 5, F_TO_DB = 6;
+/** How far each arm has gone over to the IK solver's arm because its hand found no window (0…1). */
+const F_ARM_IK = 7; // left, right at F_ARM_IK + 1
+const F_SPEED = 9, F_SLOTS = 10;
+/** Source frames each side of a window's last frame over which its clip's travel speed is averaged (≈ 0.5 s). */
+const SPEED_SPAN = 45;
 const HAND_POS = 27; // 9 samples × xyz
 /** A head that moves further than this between two frames has teleported: the history is meaningless. */
 const TELEPORT_METRES = 1;
@@ -98,6 +103,13 @@ export class Accentuator implements PoseSolver {
   get matchWeight(): number { return this.mw[MW_WEIGHT]; }
   /** How far the output has gone over to the IK pose because nothing matched (0…1). */
   get fallback(): number { return this.f[F_FALLBACK]; }
+  /** How far the left (0) or right (1) arm has relaxed to the IK arm because its hand is untracked or unmatched. */
+  armRelaxed(side: 0 | 1): number { return this.f[F_ARM_IK + side]; }
+  /**
+   * The last frame's matches' horizontal travel speed in their clips, m/s at the user's scale (the
+   * match-weighted mean of both hands): how fast seated running moves the avatar (seated.ts).
+   */
+  get matchSpeed(): number { return this.f[F_SPEED]; }
   /** Matches used by the last frame, per hand. */
   readonly matches = new Int32Array(2);
   profile = false;
@@ -118,6 +130,8 @@ export class Accentuator implements PoseSolver {
   private readonly subjectHeight: Float64Array;
   /** Raw head-relative positions of both hands for every window (N × 54), for the alignment. */
   private readonly windowHands: Float32Array;
+  /** Each window's clip's horizontal travel speed around it (m/s at the capture subject's scale). */
+  private readonly windowSpeed: Float32Array;
 
   // Per-frame scratch, preallocated.
   private readonly raw = new Float32Array(81);
@@ -179,6 +193,7 @@ export class Accentuator implements PoseSolver {
     this.refHeight = referenceHeight(db); // for subjects without a height; rebuild() learns the rest
     this.subjectHeight = Float64Array.from(db.meta.subjects, (s) => (s.height > 0 ? s.height : this.refHeight));
     this.windowHands = denormalisedHandPositions(db);
+    this.windowSpeed = windowTravelSpeeds(db);
     this.headHeights = windowHeadHeights(db);
     this.windowYaw = new Float64Array(db.windows);
     for (let w = 0; w < db.windows; w++) {
@@ -237,6 +252,42 @@ export class Accentuator implements PoseSolver {
 
   get backend(): string { return this.indexL.backend; }
 
+  /** The height (m) the database's features are at (its searchable subjects' mean): queries are scaled to it. */
+  get referenceHeight(): number { return this.refHeight; }
+
+  /**
+   * For activity detection (detect.ts): per hand, the smallest distance over this frame's matches between
+   * the live window and the window matched, both raw features in body heights (the database's by its
+   * reference height, the user's by theirs), divided per dimension by `scale` (81 floats, shared by every
+   * database compared; a non-finite entry leaves that dimension out). out[at + h] is NaN for a hand without
+   * matches. Same cost as a second look at the k matches; allocation-free.
+   */
+  matchDistanceIn(scale: Float32Array, out: Float64Array, at: number): void {
+    const live = this.featuriser.output;
+    const invUser = 1 / this.body.height, invDb = 1 / this.refHeight;
+    for (let h = 0; h < 2; h++) {
+      const n = this.matches[h];
+      out[at + h] = Number.NaN;
+      if (n === 0) continue;
+      const win: HandWindow = h === 0 ? live.left : live.right;
+      const hand = h === 0 ? this.db.left : this.db.right;
+      const d = hand.dims, feats = hand.features, off = hand.offset, sc = hand.scale;
+      let best = Infinity;
+      for (let m = 0; m < n; m++) {
+        const o = this.rows[h][m] * d;
+        let sum = 0;
+        for (let i = 0; i < 81; i++) {
+          const c = scale[i], si = sc[i];
+          if (!(c > 0 && c < Infinity) || !(si < Infinity)) continue;
+          const e = (win.raw[i] * invUser - (feats[o + i] * si + off[i]) * invDb) / c;
+          sum += e * e;
+        }
+        if (sum < best) best = sum;
+      }
+      out[at + h] = Math.sqrt(best);
+    }
+  }
+
   setParams(p: Partial<AccentParams>): void {
     const weightBefore = this.params.heightWeight;
     this.params = { ...this.params, ...p };
@@ -271,6 +322,8 @@ export class Accentuator implements PoseSolver {
     this.hasLastGood = false;
     this.hasHead = false;
     this.f[F_FALLBACK] = 0;
+    this.f[F_ARM_IK] = 0; this.f[F_ARM_IK + 1] = 0;
+    this.f[F_SPEED] = 0;
     this.f[F_LAST_TIME] = NaN;
   }
 
@@ -366,14 +419,22 @@ export class Accentuator implements PoseSolver {
     const userYaw = Number.isFinite(live.yaw) ? live.yaw : 0;
     const yawFrame = this.db.meta.featureFrame === 'headYaw';
     const rot = this.rot;
+    let speed = 0;
     for (let h = 0; h < 2; h++) {
       const n = this.matches[h];
       inverseDistanceWeights(this.dist[h], n, this.weights[h]);
       for (let m = 0; m < n; m++) {
         const w = this.rows[h][m];
+        speed += this.weights[h][m] * this.windowSpeed[w] * this.body.height / this.subjectHeight[this.db.windowSubject[w]];
+      }
+      for (let m = 0; m < n; m++) {
+        const w = this.rows[h][m];
         rot[0] = 0;
         if (P.align) {
-          kovarYaw(this.query, 0, this.windowHands, w * 54, 18, this.c, P.alignCentred, rot, 0);
+          // Both hands' trajectories, or only the tracked hand's when the other has no window: its
+          // held, stale positions would turn the body towards where that hand last was.
+          if (nl > 0 && nr > 0) kovarYaw(this.query, 0, this.windowHands, w * 54, 18, this.c, P.alignCentred, rot, 0);
+          else kovarYaw(this.query, h * HAND_POS, this.windowHands, w * 54 + h * HAND_POS, 9, this.c, P.alignCentred, rot, 0);
           rot[0] *= P.alignStrength;
         }
         if (yawFrame) {
@@ -392,6 +453,7 @@ export class Accentuator implements PoseSolver {
     }
     const mw = this.mw;
     if (nl + nr === 0) { mw[MW_WEIGHT] = 0; return; }
+    this.f[F_SPEED] = nl > 0 && nr > 0 ? speed / 2 : speed;
     blendPoses(this.candidates[0], this.weights[0], nl, this.candidates[1], this.weights[1], nr, this.blended);
     mw[MW_SCALE] = P.smoothScale; mw[MW_MIN] = P.smoothMin; mw[MW_STEPS] = this.f[F_DT] * 90;
     matchWeight(mw);
@@ -447,6 +509,13 @@ export class Accentuator implements PoseSolver {
     f[F_FALLBACK] += (target - f[F_FALLBACK]) * (1 - Math.exp(-f[F_DT] / Math.max(this.params.fallbackSeconds, 1e-3)));
     if (!this.hasSmoothed) f[F_FALLBACK] = 1;
     f[F_MIX] = this.params.strength * (1 - f[F_FALLBACK]);
+    // An arm whose hand has no window (untracked, or nothing near) glides to the IK arm the same way.
+    const a = 1 - Math.exp(-f[F_DT] / Math.max(this.params.fallbackSeconds, 1e-3));
+    for (let h = 0; h < 2; h++) {
+      const t = this.matches[h] > 0 ? 0 : 1;
+      // Before the first blend the whole pose is the IK's anyway (fallback 1): start each arm where it belongs.
+      f[F_ARM_IK + h] = this.hasSmoothed ? f[F_ARM_IK + h] + (t - f[F_ARM_IK + h]) * a : t;
+    }
   }
 
   /** The user's body: the smoothed pose with exact bones, hung under the head, mixed with IK, hands pulled. */
@@ -457,9 +526,10 @@ export class Accentuator implements PoseSolver {
     out.set(this.smoothed);
     enforceBoneLengths(out, this.lengths, this.scratch);
     translateJointTo(out, J.head, this.ikPose, J.head);
-    // An arm whose hand has no window of its own (untracked) comes from the IK solver, hung on our chest.
-    if (nl === 0 && nr > 0) this.graftArm(out, LEFT_ARM);
-    if (nr === 0 && nl > 0) this.graftArm(out, RIGHT_ARM);
+    // An arm whose hand has no window of its own (untracked) relaxes to the IK solver's arm, hung on our
+    // chest, gliding over fallbackSeconds: the tracked side keeps its accentuation.
+    if (this.f[F_ARM_IK] > 1e-4) this.graftArm(out, LEFT_ARM, F_ARM_IK);
+    if (this.f[F_ARM_IK + 1] > 1e-4) this.graftArm(out, RIGHT_ARM, F_ARM_IK + 1);
     let lengths = this.lengths;
     if (s < 1) {
       // Between the two avatars both the joints and the skeletons are interpolated, so s → 0 is the IK
@@ -499,10 +569,17 @@ export class Accentuator implements PoseSolver {
       const c = arm === 0 ? J.leftHand : J.rightHand;
       const pos = arm === 0 ? IN_LEFT_POS : IN_RIGHT_POS;
       const tracked = arm === 0 ? IN_LEFT_TRACKED : IN_RIGHT_TRACKED;
-      // An untracked hand's target is the IK pose's relaxed hand, not the stale controller.
+      // An untracked hand's target is the IK pose's relaxed hand, not the stale controller; a hand found
+      // again moves from there onto its controller as its arm comes back from the IK arm (F_ARM_IK), so
+      // neither losing nor finding it jumps (the IK's own hand glides between relaxed and live).
       const fromIk = input[tracked] === 0;
       const src = fromIk ? this.ikPose : null;
-      const tx = src ? src[3 * c] : input[pos], ty = src ? src[3 * c + 1] : input[pos + 1], tz = src ? src[3 * c + 2] : input[pos + 2];
+      let tx = src ? src[3 * c] : input[pos], ty = src ? src[3 * c + 1] : input[pos + 1], tz = src ? src[3 * c + 2] : input[pos + 2];
+      const relax = this.f[F_ARM_IK + arm];
+      if (!fromIk && relax > 0) {
+        const ik = this.ikPose;
+        tx += relax * (ik[3 * c] - tx); ty += relax * (ik[3 * c + 1] - ty); tz += relax * (ik[3 * c + 2] - tz);
+      }
       if (!Number.isFinite(tx) || !Number.isFinite(ty) || !Number.isFinite(tz)) continue;
       const gx = pose[3 * c] + pull * (tx - pose[3 * c]);
       const gy = pose[3 * c + 1] + pull * (ty - pose[3 * c + 1]);
@@ -548,11 +625,15 @@ export class Accentuator implements PoseSolver {
     twoBone(pose, root, mid, end, a, 0);
   }
 
-  private graftArm(pose: Float32Array, arm: readonly number[]): void {
-    const ch = 3 * J.chest;
+  /** Moves an arm's joints the fraction f[slot] of the way to the IK arm, hung on this pose's chest. */
+  private graftArm(pose: Float32Array, arm: readonly number[], slot: number): void {
+    const ch = 3 * J.chest, w = this.f[slot];
     for (let i = 0; i < arm.length; i++) {
       const j = arm[i];
-      for (let a = 0; a < 3; a++) pose[3 * j + a] = this.ikPose[3 * j + a] - this.ikPose[ch + a] + pose[ch + a];
+      for (let a = 0; a < 3; a++) {
+        const o = 3 * j + a;
+        pose[o] += w * (this.ikPose[o] - this.ikPose[ch + a] + pose[ch + a] - pose[o]);
+      }
     }
   }
 }
@@ -566,6 +647,24 @@ function denormalisedHandPositions(db: MotionDatabase): Float32Array {
       const f = h === 0 ? db.left : db.right;
       for (let i = 0; i < HAND_POS; i++) out[w * 54 + h * HAND_POS + i] = f.features[w * d + i] * f.scale[i] + f.offset[i];
     }
+  }
+  return out;
+}
+
+/**
+ * Per window, its clip's horizontal head speed around the window's last frame (m/s, the capture's scale):
+ * the head's travel over up to SPEED_SPAN source frames each side, within the clip, at the window's speed
+ * factor. A mirrored window's rows are the mirrored clip's, so it gets the same speed.
+ */
+function windowTravelSpeeds(db: MotionDatabase): Float32Array {
+  const out = new Float32Array(db.windows), hd = db.head;
+  for (let w = 0; w < db.windows; w++) {
+    const row = windowPoseRow(db, w), frame = db.windowFrame[w];
+    const clipFrames = db.meta.clips[db.windowClip[w]].frames;
+    const a = row - Math.min(SPEED_SPAN, frame), b = row + Math.min(SPEED_SPAN, clipFrames - 1 - frame);
+    if (b <= a) continue;
+    const dx = hd[b * 7] - hd[a * 7], dz = hd[b * 7 + 2] - hd[a * 7 + 2];
+    out[w] = (Math.sqrt(dx * dx + dz * dz) * db.meta.sampleRate * db.windowAug[w]) / (b - a);
   }
   return out;
 }

@@ -1,0 +1,193 @@
+// `npm run eval -- --detect`: how well Auto (src/engine/auto.ts) names the activity of a held-out user.
+//
+// Every activity database gets one engine, as in the app. For each cross-trial fold of each activity, that
+// activity's engine searches only the fold's windows (the held-out trial is not in it); the other
+// activities' engines search everything (the trial is in none of them). The fold's held-out segments are
+// replayed through Auto from a reset, and every frame's decision counts as one window (the detector's
+// choice after that frame's 100 ms feature window). --trials replays external trials against every
+// database in full.
+//
+// Switch time: for every ordered pair of activities, the first held-out fold of one is replayed and then,
+// without a reset, the first held-out fold of the other, moved so its first head position continues from the
+// last (a user who changes activity where they stand); the time from the change to the first frame Auto
+// shows the new activity is the switch time (null: never switched within the second trial).
+import { INPUT_FLOATS, IN_HEAD_POS, IN_LEFT_POS, IN_RIGHT_POS, IN_TIME } from '../src/engine/types.ts';
+import { createEngine, type EngineSession, type SessionParams } from '../src/engine/session.ts';
+import { AutoSolver } from '../src/engine/auto.ts';
+import type { DetectorParams } from '../src/engine/detect.ts';
+import { POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { crossTrialFolds, type Fold, type Segment } from './folds.ts';
+import { recordSegment, type Recording } from './replay.ts';
+import { userBody, externalFolds, type EvalDatabase, type ExternalTrials } from './runner.ts';
+
+export interface DetectionTrial {
+  /** The held-out trial (or half) replayed. */
+  name: string;
+  truth: string;
+  /** The activity Auto chose on most of the trial's windows. */
+  detected: string;
+  /** Share of the trial's windows detected correctly. */
+  share: number;
+  windows: number;
+}
+
+export interface DetectionSwitch { from: string; to: string; seconds: number | null }
+
+export interface DetectionResult {
+  activities: string[];
+  /** confusion[truth][detected], windows. */
+  confusion: number[][];
+  /** Share of all windows detected correctly. */
+  accuracy: number;
+  /** Mean over activities of each activity's share (the shipped activities differ 10× in frames). */
+  balancedAccuracy: number;
+  trials: DetectionTrial[];
+  /** Mean switch time over the ordered pairs that switched (s); null if none did. */
+  switchSeconds: number | null;
+  /** Slowest switch (s), Infinity when some pair never switched. */
+  switchWorstSeconds: number | null;
+  switches: DetectionSwitch[];
+  detector: Partial<DetectorParams>;
+}
+
+export interface DetectionOptions {
+  /** The activity databases Auto chooses among (every activity database in the index). */
+  databases: EvalDatabase[];
+  /** External trials (--trials): replayed against every database in full; `against` names their truth. */
+  external?: ExternalTrials[];
+  params?: SessionParams;
+  detector?: Partial<DetectorParams>;
+  /** Turns a recording's input into what a device would deliver (the eval's device input model). */
+  deviceInput?: (rec: Recording, seed: number) => Recording;
+  /** Keeps only the held-out segments it accepts (a tuning split). */
+  segmentFilter?: (db: EvalDatabase, fold: Fold, segment: Segment) => boolean;
+  /** At most this many frames per held-out segment. */
+  maxFramesPerSegment?: number;
+  /** Replay only external trials (no cross-trial folds of the shipped databases). */
+  externalOnly?: boolean;
+  log?: (line: string) => void;
+}
+
+interface Replay { activity: number; name: string; body: ReturnType<typeof userBody>; recs: Recording[]; keep: { db: number; mask: Uint8Array } | null }
+
+export function runDetection(opts: DetectionOptions): DetectionResult {
+  const dbs = opts.databases;
+  const names = dbs.map((d) => d.activity);
+  const sessions: EngineSession[] = dbs.map((d) => createEngine(d.db, { params: opts.params }));
+  const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })), { detector: opts.detector });
+  const n = dbs.length;
+  const confusion = names.map(() => new Array<number>(n).fill(0));
+  const trials: DetectionTrial[] = [];
+  const replays: Replay[] = [];
+  let seed = 1;
+  const record = (db: EvalDatabase, seg: Segment): Recording => {
+    const cap = opts.maxFramesPerSegment;
+    const s = cap ? { ...seg, end: Math.min(seg.end, seg.start + cap) } : seg;
+    const rec = recordSegment(db.db, s);
+    return opts.deviceInput ? opts.deviceInput(rec, seed++) : rec;
+  };
+
+  if (!opts.externalOnly) {
+    dbs.forEach((d, i) => {
+      for (const fold of crossTrialFolds(d.db)) {
+        const segs = fold.segments.filter((s) => !opts.segmentFilter || opts.segmentFilter(d, fold, s));
+        if (segs.length === 0) continue;
+        replays.push({ activity: i, name: `${d.name} ${fold.name}`, body: userBody(d.db, fold.subject), recs: segs.map((s) => record(d, s)), keep: { db: i, mask: fold.keep } });
+      }
+    });
+  }
+  for (const x of opts.external ?? []) {
+    const truth = names.indexOf(x.against.activity);
+    if (truth < 0) throw new Error(`external trials of ${x.against.activity}: no such activity among ${names.join(', ')}`);
+    for (const fold of externalFolds(x)) {
+      replays.push({ activity: truth, name: `${x.source.name} ${fold.name}`, body: userBody(x.source.db, fold.subject), recs: fold.segments.map((s) => record(x.source, s)), keep: null });
+    }
+  }
+
+  const pose = new Float32Array(POSE_FLOATS);
+  const withKeep = <T>(keep: Replay['keep'], f: () => T): T => {
+    if (keep) sessions[keep.db].keepWindows(keep.mask);
+    try { return f(); } finally { if (keep) sessions[keep.db].keepWindows(null); }
+  };
+
+  for (const r of replays) {
+    const counts = new Array<number>(n).fill(0);
+    withKeep(r.keep, () => {
+      auto.setBody(r.body);
+      for (const rec of r.recs) {
+        auto.reset();
+        for (let t = 0; t < rec.frames; t++) {
+          auto.solve(rec.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS), pose);
+          if (auto.detector.chosen >= 0) counts[auto.detector.chosen]++;
+        }
+      }
+    });
+    const total = counts.reduce((a, b) => a + b, 0);
+    counts.forEach((c, j) => { confusion[r.activity][j] += c; });
+    const detected = counts.indexOf(Math.max(...counts));
+    trials.push({ name: r.name, truth: names[r.activity], detected: names[detected], share: total > 0 ? counts[r.activity] / total : 0, windows: total });
+    opts.log?.(`detect: ${r.name} (${names[r.activity]}): ${names[detected]}, ${(100 * (total > 0 ? counts[r.activity] / total : 0)).toFixed(1)} % of ${total} windows`);
+  }
+
+  // Switch time over ordered pairs of activities: the first replay of each, back to back.
+  const switches: DetectionSwitch[] = [];
+  const firstOf = names.map((_, i) => replays.find((r) => r.activity === i && r.keep !== null) ?? replays.find((r) => r.activity === i));
+  for (let a = 0; a < n; a++) {
+    for (let b = 0; b < n; b++) {
+      const ra = firstOf[a], rb = firstOf[b];
+      if (a === b || !ra || !rb) continue;
+      const recA = ra.recs[0], recB = continuing(rb.recs[0], recA);
+      // Both held-out trials stay out of their own activity's search throughout.
+      if (ra.keep) sessions[ra.keep.db].keepWindows(ra.keep.mask);
+      if (rb.keep) sessions[rb.keep.db].keepWindows(rb.keep.mask);
+      auto.setBody(ra.body);
+      auto.reset();
+      for (let t = 0; t < recA.frames; t++) auto.solve(recA.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS), pose);
+      let seconds: number | null = null;
+      const t0 = recB.input[IN_TIME];
+      for (let t = 0; t < recB.frames; t++) {
+        const input = recB.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS);
+        auto.solve(input, pose);
+        if (auto.detector.chosen === b) { seconds = input[IN_TIME] - t0 + 1 / 90; break; }
+      }
+      if (ra.keep) sessions[ra.keep.db].keepWindows(null);
+      if (rb.keep) sessions[rb.keep.db].keepWindows(null);
+      switches.push({ from: names[a], to: names[b], seconds });
+      opts.log?.(`detect: switch ${names[a]} → ${names[b]}: ${seconds === null ? 'never' : `${seconds.toFixed(2)} s`}`);
+    }
+  }
+
+  const correct = names.reduce((s, _, i) => s + confusion[i][i], 0);
+  const all = confusion.reduce((s, row) => s + row.reduce((x, y) => x + y, 0), 0);
+  const perActivity = confusion.map((row, i) => { const t = row.reduce((x, y) => x + y, 0); return t > 0 ? row[i] / t : NaN; }).filter((x) => Number.isFinite(x));
+  const done = switches.filter((s) => s.seconds !== null).map((s) => s.seconds as number);
+  return {
+    activities: names,
+    confusion,
+    accuracy: all > 0 ? correct / all : 0,
+    balancedAccuracy: perActivity.length ? perActivity.reduce((a, b) => a + b, 0) / perActivity.length : 0,
+    trials,
+    switchSeconds: done.length ? done.reduce((a, b) => a + b, 0) / done.length : null,
+    switchWorstSeconds: switches.length === 0 ? null : done.length < switches.length ? Infinity : Math.max(...done),
+    switches,
+    detector: { ...auto.detector.params },
+  };
+}
+
+/**
+ * `next` moved (in x and z) so its first head position is `prev`'s last, and its time continuing one
+ * 90 Hz frame after prev's end: the second activity begins where the first ended.
+ */
+export function continuing(next: Recording, prev: Recording): Recording {
+  const input = next.input.slice();
+  const last = (prev.frames - 1) * INPUT_FLOATS;
+  const dx = prev.input[last + IN_HEAD_POS] - next.input[IN_HEAD_POS];
+  const dz = prev.input[last + IN_HEAD_POS + 2] - next.input[IN_HEAD_POS + 2];
+  const dt = prev.input[last + IN_TIME] + 1 / 90 - next.input[IN_TIME];
+  for (let t = 0; t < next.frames; t++) {
+    const o = t * INPUT_FLOATS;
+    input[o + IN_TIME] += dt;
+    for (const at of [IN_HEAD_POS, IN_LEFT_POS, IN_RIGHT_POS]) { input[o + at] += dx; input[o + at + 2] += dz; }
+  }
+  return { frames: next.frames, input, truth: next.truth };
+}

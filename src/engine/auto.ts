@@ -1,0 +1,67 @@
+// "Auto": the activity chosen for the user. One engine per activity database runs on every frame (so the
+// one chosen next is already warm: its smoothing and history are the user's, not a cold start), the
+// detector (detect.ts) picks the activity whose matches are nearest over a sliding window, and the shown
+// pose crossfades (crossfade.ts) whenever the choice changes.
+//
+// Cost: the sum of the activity engines' frames (each its own search, blend and finish); the shipped three
+// activities run in about the time of one basketball frame plus two small ones (bench: `auto` row).
+import type { BodyCalibration, PoseSolver } from './types.ts';
+import { IN_TIME } from './types.ts';
+import { POSE_FLOATS } from './skeleton.ts';
+import type { EngineSession, SessionParams } from './session.ts';
+import { ActivityDetector, pooledScale, type DetectorParams } from './detect.ts';
+import { Crossfade, DEFAULT_CROSSFADE_SECONDS } from './crossfade.ts';
+
+export interface AutoActivity { name: string; session: EngineSession }
+
+export interface AutoOptions {
+  detector?: Partial<DetectorParams>;
+  crossfadeSeconds?: number;
+}
+
+export class AutoSolver implements PoseSolver {
+  readonly activities: readonly AutoActivity[];
+  readonly detector: ActivityDetector;
+  readonly crossfade: Crossfade;
+  /** Each activity engine's pose of the last frame (the shown one is the chosen one's, crossfaded). */
+  readonly poses: readonly Float32Array[];
+  private readonly sources;
+  private shown = -1;
+
+  constructor(activities: readonly AutoActivity[], opts: AutoOptions = {}) {
+    if (activities.length === 0) throw new Error('Auto needs at least one activity database');
+    this.activities = activities;
+    this.sources = activities.map((a) => a.session.accentuator);
+    this.detector = new ActivityDetector(activities.length, pooledScale(activities.map((a) => a.session.db)), opts.detector);
+    this.crossfade = new Crossfade(opts.crossfadeSeconds ?? DEFAULT_CROSSFADE_SECONDS);
+    this.poses = activities.map(() => new Float32Array(POSE_FLOATS));
+  }
+
+  /** Index of the activity shown (0 until the detector has decided). */
+  get chosen(): number { return this.shown < 0 ? 0 : this.shown; }
+  get chosenName(): string { return this.activities[this.chosen].name; }
+  /** The chosen engine's last match weight. */
+  get matchWeight(): number { return this.activities[this.chosen].session.matchWeight; }
+  get matchSpeed(): number { return this.activities[this.chosen].session.accentuator.matchSpeed; }
+
+  solve(input: Float64Array, out: Float32Array): void {
+    for (let i = 0; i < this.activities.length; i++) this.activities[i].session.solve(input, this.poses[i]);
+    this.detector.update(this.sources, input[IN_TIME]);
+    const c = this.detector.chosen < 0 ? 0 : this.detector.chosen;
+    if (c !== this.shown) {
+      if (this.shown >= 0) this.crossfade.begin();
+      this.shown = c;
+    }
+    this.crossfade.apply(this.poses[c], input[IN_TIME], out);
+  }
+
+  reset(): void {
+    for (const a of this.activities) a.session.reset();
+    this.detector.reset();
+    this.crossfade.reset();
+    this.shown = -1;
+  }
+
+  setBody(body: BodyCalibration): void { for (const a of this.activities) a.session.setBody(body); }
+  setParams(p: SessionParams): void { for (const a of this.activities) a.session.setParams(p); }
+}

@@ -1,0 +1,108 @@
+// Activity detection (src/engine/detect.ts) and Auto (src/engine/auto.ts): the hysteresis rule on sources
+// with known distances, and Auto on two synthetic activity databases whose answer is known — a slow,
+// small arm swing and a fast, wide one — including the switch when the user changes from one to the other.
+import { describe, expect, it } from 'vitest';
+import { ActivityDetector, pooledScale, type DetectionSource } from '../src/engine/detect.ts';
+import { AutoSolver } from '../src/engine/auto.ts';
+import { createEngine } from '../src/engine/session.ts';
+import { clipInputFrame } from '../src/engine/replay.ts';
+import { JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { IN_TIME, INPUT_FLOATS } from '../src/engine/types.ts';
+import { CROSSFADE_MAX_STEP } from '../src/engine/crossfade.ts';
+import { syntheticMotionDb, type SyntheticTrial } from './fixtures/eval/synthetic-db.ts';
+
+class Fixed implements DetectionSource {
+  constructor(public d: number) {}
+  matchDistanceIn(_s: Float32Array, out: Float64Array, at: number): void { out[at] = this.d; out[at + 1] = this.d; }
+}
+
+describe('activity detector', () => {
+  it('follows the argmin while warming up, then switches only to a clearly nearer activity held for `hold` seconds', () => {
+    const a = new Fixed(1), b = new Fixed(2);
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1), { tau: 0.1, margin: 0.1, hold: 0.25, warmup: 0.2 });
+    let t = 0;
+    const step = (frames: number) => { for (let k = 0; k < frames; k++) { det.update([a, b], t); t += 1 / 90; } };
+    step(5);
+    expect(det.chosen).toBe(0);
+    step(60);
+    // b only 5 % nearer: within the margin, never chosen.
+    b.d = 0.95;
+    step(180);
+    expect(det.chosen).toBe(0);
+    // b 50 % nearer: chosen once the scores have crossed and `hold` has passed, not before.
+    b.d = 0.5;
+    let switchedAt = -1;
+    for (let k = 0; k < 180 && switchedAt < 0; k++) { det.update([a, b], t); t += 1 / 90; if (det.chosen === 1) switchedAt = k; }
+    expect(switchedAt).toBeGreaterThan(0.25 * 90 - 1);
+    expect(switchedAt).toBeLessThan(0.6 * 90);
+    // An activity without any match (NaN) never wins.
+    const none = new Fixed(Number.NaN);
+    const det2 = new ActivityDetector(2, new Float32Array(81).fill(1));
+    for (let k = 0; k < 90; k++) det2.update([none, a], k / 90);
+    expect(det2.chosen).toBe(1);
+  });
+});
+
+const slowTrials: SyntheticTrial[] = [
+  { trial: '01_01', subject: 0, frames: 270, freq: 0.6, amp: 0.1 },
+  { trial: '01_02', subject: 0, frames: 270, freq: 0.7, amp: 0.12, phase: 1 },
+  { trial: '02_01', subject: 1, frames: 270, freq: 0.65, amp: 0.11, phase: 2 },
+];
+const fastTrials: SyntheticTrial[] = [
+  { trial: '03_01', subject: 0, frames: 270, freq: 2.0, amp: 0.32 },
+  { trial: '03_02', subject: 0, frames: 270, freq: 2.3, amp: 0.36, phase: 1 },
+  { trial: '04_01', subject: 1, frames: 270, freq: 2.1, amp: 0.34, phase: 2 },
+];
+
+describe('Auto on synthetic activity databases', () => {
+  const slow = syntheticMotionDb({ name: 'slow', trials: slowTrials });
+  const fast = syntheticMotionDb({ name: 'fast', trials: fastTrials });
+  // The user: trials of each kind that neither database holds.
+  const user = syntheticMotionDb({ name: 'user', trials: [
+    { trial: '09_01', subject: 0, frames: 360, freq: 0.66, amp: 0.115, phase: 0.4 },
+    { trial: '09_02', subject: 0, frames: 360, freq: 2.15, amp: 0.33, phase: 2.5 },
+  ] });
+
+  it('names the activity of each held-out user and switches within 1.5 s when the user changes activity', () => {
+    const auto = new AutoSolver([{ name: 'slow', session: createEngine(slow) }, { name: 'fast', session: createEngine(fast) }]);
+    auto.setBody({ height: 1.7, armSpan: 0 });
+    const input = new Float64Array(INPUT_FLOATS), pose = new Float32Array(POSE_FLOATS), prev = new Float32Array(POSE_FLOATS);
+    const prevEngines = [new Float32Array(POSE_FLOATS), new Float32Array(POSE_FLOATS)];
+    const chosen: number[] = [];
+    // The shown pose's step beyond the chosen engine's own step, worst over joints and frames.
+    let worstExcess = -Infinity;
+    for (let clip = 0; clip < 2; clip++) {
+      for (let f = 0; f < 360; f++) {
+        clipInputFrame(user, clip, f, input);
+        input[IN_TIME] = (clip * 360 + f) / 90;
+        auto.solve(input, pose);
+        const c = auto.chosen;
+        chosen.push(auto.detector.chosen);
+        if (chosen.length > 1) {
+          const e = auto.poses[c], pe = prevEngines[c];
+          for (let j = 0; j < JOINT_COUNT; j++) {
+            const shown = Math.hypot(pose[3 * j] - prev[3 * j], pose[3 * j + 1] - prev[3 * j + 1], pose[3 * j + 2] - prev[3 * j + 2]);
+            const own = Math.hypot(e[3 * j] - pe[3 * j], e[3 * j + 1] - pe[3 * j + 1], e[3 * j + 2] - pe[3 * j + 2]);
+            worstExcess = Math.max(worstExcess, shown - own);
+          }
+        }
+        prev.set(pose);
+        prevEngines[0].set(auto.poses[0]); prevEngines[1].set(auto.poses[1]);
+      }
+    }
+    const slowShare = chosen.slice(0, 360).filter((c) => c === 0).length / 360;
+    expect(slowShare).toBeGreaterThan(0.95);
+    const firstFast = chosen.slice(360).indexOf(1);
+    expect(firstFast).toBeGreaterThanOrEqual(0);
+    expect(firstFast / 90).toBeLessThan(1.5);
+    expect(chosen.slice(360 + firstFast).every((c) => c === 1)).toBe(true);
+    // The switch crossfades: never more than 5 cm a frame beyond the chosen engine's own motion.
+    expect(worstExcess).toBeLessThanOrEqual(CROSSFADE_MAX_STEP + 1e-6);
+  });
+
+  it('pools the databases\' normalisation in body heights', () => {
+    const s = pooledScale([slow, fast]);
+    expect(s.length).toBe(81);
+    for (const v of s) expect(v).toBeGreaterThan(0);
+  });
+});
