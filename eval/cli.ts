@@ -14,6 +14,7 @@ import type { SessionParams } from '../src/engine/session.ts';
 import { CONDITIONS, PROTOCOLS, runEvaluation, type Condition, type EvalDatabase, type ExternalTrials, type ProtocolKey } from './runner.ts';
 import { consoleTable, resultJsonText, writeOutputs } from './report.ts';
 import { segmentFilterFor, type SplitName } from './split.ts';
+import { detectMain } from './detect-mode.ts';
 
 /** The repository root: the nearest folder above this file with a package.json (works from eval/ and .build/eval/). */
 function findRoot(): string {
@@ -36,6 +37,8 @@ export interface CliOptions {
   params: SessionParams;
   motiondb: string;
   split: SplitName;
+  /** Run the activity-detection and fallback evaluation (eval/detect-mode.ts) instead of the 4.1 protocol. */
+  detect: boolean;
   help: boolean;
 }
 
@@ -55,10 +58,13 @@ export const USAGE = `npm run eval -- [options]
   --params JSON         engine parameter overrides, e.g. '{"kLeft":12,"smoothScale":3}'
   --backend NAME        search backend (default: the engine's)
   --motiondb DIR        where the databases are (default public/motiondb)
-  --split tune|holdout  replay only one side of the tuning split (eval/split.ts; default all)`;
+  --split tune|holdout  replay only one side of the tuning split (eval/split.ts; default all)
+  --detect              Auto's activity detection (confusion, accuracy, switch time) and the fallback's
+                        cross-activity replay over every activity database, held-out trials (and any
+                        --trials); merged into results.json as "detection" and "fallback"`;
 
 export function parseArgs(argv: readonly string[]): CliOptions {
-  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', help: false };
+  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', detect: false, help: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const [flag, inline] = a.startsWith('--') && a.includes('=') ? [a.slice(0, a.indexOf('=')), a.slice(a.indexOf('=') + 1)] : [a, undefined];
@@ -96,6 +102,7 @@ export function parseArgs(argv: readonly string[]): CliOptions {
         o.split = v;
         break;
       }
+      case '--detect': o.detect = true; break;
       case '--help': case '-h': o.help = true; break;
       default: throw new Error(`unknown argument ${a}\n${USAGE}`);
     }
@@ -176,6 +183,7 @@ export function main(argv: readonly string[]): number {
   const command = ['npm run eval', ...(argv.length ? ['--', ...argv] : [])].join(' ');
   const t0 = performance.now();
   let cleanup = () => {};
+  if (o.detect) return detectMain(o, command);
   try {
     let databases: EvalDatabase[];
     let external: ExternalTrials[] = [];

@@ -100,7 +100,8 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
     const truth = names.indexOf(x.against.activity);
     if (truth < 0) throw new Error(`external trials of ${x.against.activity}: no such activity among ${names.join(', ')}`);
     for (const fold of externalFolds(x)) {
-      replays.push({ activity: truth, name: `${x.source.name} ${fold.name}`, body: userBody(x.source.db, fold.subject), recs: fold.segments.map((s) => record(x.source, s)), keep: null });
+      // The searched database of the trial's activity leaves the trial out if it holds it.
+      replays.push({ activity: truth, name: `${x.source.name} ${fold.name}`, body: userBody(x.source.db, fold.subject), recs: fold.segments.map((s) => record(x.source, s)), keep: { db: truth, mask: fold.keep } });
     }
   }
 

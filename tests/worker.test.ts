@@ -153,6 +153,51 @@ describe.skipIf(!existsSync(TINY))('engine worker protocol', () => {
     expect(created.length).toBe(2);
   });
 
+  it('Auto loads every activity database given and names the activity it shows', async () => {
+    const c = client();
+    const info = await c.loadAuto([{ name: 'tiny', url: 'tests/vectors/tiny.cmdb' }, { name: 'boxing', url: 'public/motiondb/boxing.cmdb' }]);
+    expect(info.name).toBe('auto');
+    const d = db();
+    const input = new Float64Array(INPUT_FLOATS);
+    for (let f = 0; f < 30; f++) {
+      clipInputFrame(d, 0, f % d.meta.clips[0].frames, input);
+      const before = c.latest?.seq ?? 0;
+      c.post(input);
+      await until(() => (c.latest?.seq ?? 0) > before, `frame ${f}`);
+    }
+    expect(['tiny', 'boxing']).toContain(c.latest!.activity);
+    expect(c.latest!.pose.every(Number.isFinite)).toBe(true);
+  });
+
+  it('switching database mid-motion crossfades: the first new pose is within 5 cm of the last shown', async () => {
+    const box = readMotionDatabase(readFileSync(join(root, 'public', 'motiondb', 'boxing.cmdb')));
+    const c = client();
+    await c.load('tests/vectors/tiny.cmdb');
+    const input = new Float64Array(INPUT_FLOATS);
+    const step = async (f: number) => {
+      clipInputFrame(box, 0, f, input);
+      const before = c.latest?.seq ?? 0;
+      c.post(input);
+      await until(() => (c.latest?.seq ?? 0) > before, `frame ${f}`);
+      return c.latest!.pose.slice();
+    };
+    let last = new Float32Array(POSE_FLOATS);
+    for (let f = 0; f < 60; f++) last = await step(f);
+    await c.load('public/motiondb/boxing.cmdb');
+    const next = await step(60);
+    let worst = 0;
+    for (let j = 0; j < POSE_FLOATS / 3; j++) worst = Math.max(worst, Math.hypot(next[3 * j] - last[3 * j], next[3 * j + 1] - last[3 * j + 1], next[3 * j + 2] - last[3 * j + 2]));
+    expect(worst).toBeLessThanOrEqual(0.05 + 1e-6);
+    // Crossfade 0: the new source shows at once (it differs from the old one by more than 5 cm somewhere).
+    c.setParams({ crossfadeSeconds: 0 });
+    for (let f = 61; f < 120; f++) last = await step(f);
+    await c.load('tests/vectors/tiny.cmdb');
+    const jumped = await step(120);
+    let jump = 0;
+    for (let j = 0; j < POSE_FLOATS / 3; j++) jump = Math.max(jump, Math.hypot(jumped[3 * j] - last[3 * j], jumped[3 * j + 1] - last[3 * j + 1], jumped[3 * j + 2] - last[3 * j + 2]));
+    expect(jump).toBeGreaterThan(0.05);
+  });
+
   it('a worker that stops answering is detected and replaced', async () => {
     const c = client({ stallMs: 100 });
     await c.load('tests/vectors/tiny.cmdb');

@@ -110,6 +110,15 @@ export class Accentuator implements PoseSolver {
    * match-weighted mean of both hands): how fast seated running moves the avatar (seated.ts).
    */
   get matchSpeed(): number { return this.f[F_SPEED]; }
+  /**
+   * The last frame's nearest match distance over both hands (normalised feature units, the threshold's),
+   * Infinity when no hand matched: the frame falls back exactly when this exceeds the threshold.
+   */
+  get nearestDistance(): number {
+    let best = Infinity;
+    for (let h = 0; h < 2; h++) for (let m = 0; m < this.matches[h]; m++) if (this.dist[h][m] < best) best = this.dist[h][m];
+    return best;
+  }
   /** Matches used by the last frame, per hand. */
   readonly matches = new Int32Array(2);
   profile = false;

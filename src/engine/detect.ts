@@ -34,7 +34,8 @@ export interface DetectorParams {
   warmup: number;
 }
 
-export const DEFAULT_DETECTOR: DetectorParams = { tau: 0.5, margin: 0.1, hold: 0.25, warmup: 0.3 };
+/** Chosen on the tuning split (docs/evaluation.md, activity detection). */
+export const DEFAULT_DETECTOR: DetectorParams = { tau: 0.2, margin: 0.05, hold: 0.25, warmup: 0.5 };
 
 /** The distance an activity without any match counts as (shared-metric units; real ones are ~1–30). */
 const MISSING = 1e3;

@@ -14,7 +14,7 @@ import { canShareMemory } from './isolation.ts';
 import type { Seqlock } from './seqlock.ts';
 import {
   createChannels, hasWaitAsync, INPUT_RECORD, IN_FRAME, IN_SENT_AT, IN_SEQ, POSE_RECORD,
-  P_DONE_AT, P_ENGINE_MS, P_HAS_POSE, P_INPUT_TIME, P_MATCH, P_POSE, P_SENT_AT, P_SEQ,
+  P_ACTIVITY, P_DONE_AT, P_ENGINE_MS, P_HAS_POSE, P_INPUT_TIME, P_MATCH, P_POSE, P_SENT_AT, P_SEQ, P_SPEED,
 } from './shared-exchange.ts';
 
 export type Exchange = 'shared' | 'message';
@@ -36,6 +36,10 @@ export interface EngineStatus {
 export interface LatestPose {
   pose: Float32Array;
   matchWeight: number;
+  /** The matches' travel speed in their clips (m/s at the user's scale): seated running's pace. */
+  matchSpeed: number;
+  /** The activity Auto shows, null when one database is loaded. */
+  activity: string | null;
   engineMs: number;
   /** From post() to the pose being readable on this thread (its message's arrival, or its shared write). */
   latencyMs: number;
@@ -50,7 +54,10 @@ export class EngineError extends Error {
 
 type Listener = (status: EngineStatus) => void;
 
-interface Pending { url: string; resolve: (v: { name: string; windows: number; loadMs: number }) => void; reject: (e: Error) => void }
+/** The activity databases Auto chooses among: name and URL of each. */
+export type AutoDatabases = { name: string; url: string }[];
+
+interface Pending { url: string; auto?: AutoDatabases; resolve: (v: { name: string; windows: number; loadMs: number }) => void; reject: (e: Error) => void }
 
 /** Most frames one Worker may hold at once; further input waits in one slot, newest first. */
 const MAX_IN_FLIGHT = 2;
@@ -89,6 +96,9 @@ export class EngineClient {
   private body: BodyCalibration | null = null;
   private excluded: { clip: number; from: number; to: number } | null = null;
   private url: string | null = null;
+  private auto: AutoDatabases | null = null;
+  /** Auto's activities in the Worker's order (its shared pose record names one by index). */
+  private autoActivities: string[] | null = null;
   private lastReplyAt = 0;
   private oldestUnansweredAt = 0;
 
@@ -116,14 +126,24 @@ export class EngineClient {
 
   /** Loads (or switches to) a database. Rejects with an EngineError naming what went wrong. */
   load(url: string): Promise<{ name: string; windows: number; loadMs: number }> {
-    this.url = url;
+    this.url = url; this.auto = null;
+    return this.request(url, null);
+  }
+
+  /** Switches to Auto over these activity databases (the Worker loads them all). */
+  loadAuto(databases: AutoDatabases): Promise<{ name: string; windows: number; loadMs: number }> {
+    this.auto = databases.map((d) => ({ ...d })); this.url = null;
+    return this.request('auto', this.auto);
+  }
+
+  private request(url: string, auto: AutoDatabases | null): Promise<{ name: string; windows: number; loadMs: number }> {
     const id = this.nextId++;
     this.setStatus({ state: 'loading', error: undefined });
     return new Promise((resolve, reject) => {
       // An older load still in flight is superseded: its answer is ignored.
       for (const [oldId, p] of this.pending) { this.pending.delete(oldId); p.reject(new EngineError('superseded', `load of ${p.url} superseded by ${url}`)); }
-      this.pending.set(id, { url, resolve, reject });
-      this.send({ type: 'load', id, url });
+      this.pending.set(id, { url, auto: auto ?? undefined, resolve, reject });
+      this.send(auto ? { type: 'auto', id, databases: auto } : { type: 'load', id, url });
       // A Worker that dies mid-load never answers: give up after loadTimeoutMs rather than hang.
       setTimeout(() => {
         const p = this.pending.get(id);
@@ -179,7 +199,8 @@ export class EngineClient {
     if (Object.keys(this.params).length) this.send({ type: 'params', params: this.params });
     if (this.excluded !== null) this.send({ type: 'exclude', ...this.excluded });
     const pending = [...this.pending.entries()];
-    if (pending.length) for (const [id, p] of pending) this.send({ type: 'load', id, url: p.url });
+    if (pending.length) for (const [id, p] of pending) this.send(p.auto ? { type: 'auto', id, databases: p.auto } : { type: 'load', id, url: p.url });
+    else if (this.auto) { this.setStatus({ state: 'loading' }); this.loadAuto(this.auto).catch(() => { /* reported via status */ }); }
     else if (this.url) { this.setStatus({ state: 'loading' }); this.load(this.url).catch(() => { /* reported via status */ }); }
     this.emit('status');
   }
@@ -236,9 +257,12 @@ export class EngineClient {
     this.oldestUnansweredAt = r[P_SEQ] >= this.lastPostedSeq ? 0 : this.lastReplyAt;
     if (r[P_HAS_POSE] !== 1) return;
     let l = this.latestPose;
-    if (!l) l = this.latestPose = { pose: new Float32Array(POSE_FLOATS), matchWeight: 0, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
+    if (!l) l = this.latestPose = { pose: new Float32Array(POSE_FLOATS), matchWeight: 0, matchSpeed: 0, activity: null, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
     for (let i = 0; i < POSE_FLOATS; i++) l.pose[i] = r[P_POSE + i];
     l.matchWeight = r[P_MATCH]; l.engineMs = r[P_ENGINE_MS]; l.latencyMs = r[P_DONE_AT] - r[P_SENT_AT];
+    l.matchSpeed = r[P_SPEED];
+    const a = r[P_ACTIVITY];
+    l.activity = a >= 0 && this.autoActivities ? this.autoActivities[a] ?? null : null;
     l.seq = r[P_SEQ]; l.inputTime = r[P_INPUT_TIME];
   }
 
@@ -263,6 +287,7 @@ export class EngineClient {
         const p = this.pending.get(m.id);
         if (!p) return; // superseded
         this.pending.delete(m.id);
+        this.autoActivities = m.activities ?? null;
         this.setStatus({ state: 'ready', database: m.name, windows: m.windows, loadMs: m.loadMs, backend: m.backend, error: undefined });
         p.resolve({ name: m.name, windows: m.windows, loadMs: m.loadMs });
         break;
@@ -273,9 +298,9 @@ export class EngineClient {
         this.inputPool.push(m.input);
         if (m.pose.length === POSE_FLOATS) {
           if (this.latestPose) this.posePool.push(this.latestPose.pose);
-          else this.latestPose = { pose: m.pose, matchWeight: 0, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
+          else this.latestPose = { pose: m.pose, matchWeight: 0, matchSpeed: 0, activity: null, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
           const l = this.latestPose;
-          l.pose = m.pose; l.matchWeight = m.matchWeight; l.engineMs = m.engineMs;
+          l.pose = m.pose; l.matchWeight = m.matchWeight; l.matchSpeed = m.matchSpeed; l.activity = m.activity; l.engineMs = m.engineMs;
           l.latencyMs = now - m.sentAt; l.seq = m.seq; l.inputTime = m.input[IN_TIME];
         }
         if (this.hasWaiting && this.status.state === 'ready') { this.hasWaiting = false; this.dispatch(this.waiting, now); }

@@ -6,13 +6,15 @@ import type { AccentParams } from '../engine/accentuate.ts';
 import type { SharedChannels } from './shared-exchange.ts';
 
 /**
- * The parameters a user changes live: the engine's own (AccentParams, defaults in DEFAULT_ACCENT_PARAMS)
- * and the search backend's name ('' keeps the default).
+ * The parameters a user changes live: the engine's own (AccentParams, defaults in DEFAULT_ACCENT_PARAMS),
+ * the search backend's name ('' keeps the default) and the crossfade time (s) when the source changes.
  */
-export type EngineParams = AccentParams & { backend: string };
+export type EngineParams = AccentParams & { backend: string; crossfadeSeconds: number };
 
 export type ToWorker =
   | { type: 'load'; id: number; url: string }
+  /** Auto: load every activity database and let the detector choose among them (engine/auto.ts). */
+  | { type: 'auto'; id: number; databases: { name: string; url: string }[] }
   | { type: 'params'; params: Partial<EngineParams> }
   | { type: 'body'; body: BodyCalibration }
   /** Leave clip `clip` (its frames [from, to) when given) out of the search; null: search everything. */
@@ -27,7 +29,11 @@ export type ToWorker =
 
 export type FromWorker =
   | { type: 'ready' }
-  | { type: 'loaded'; id: number; name: string; windows: number; loadMs: number; buildMs: number; backend: string }
-  /** `pose` holds POSE_FLOATS joint positions; `input` is the frame's buffer, handed back for reuse. */
-  | { type: 'pose'; seq: number; sentAt: number; pose: Float32Array; input: Float64Array; matchWeight: number; engineMs: number }
+  /** `activities`: for Auto, the activities it chooses among. */
+  | { type: 'loaded'; id: number; name: string; windows: number; loadMs: number; buildMs: number; backend: string; activities?: string[] }
+  /**
+   * `pose` holds POSE_FLOATS joint positions; `input` is the frame's buffer, handed back for reuse;
+   * `matchSpeed` the matches' travel speed (m/s, seated running); `activity` the one Auto shows (else null).
+   */
+  | { type: 'pose'; seq: number; sentAt: number; pose: Float32Array; input: Float64Array; matchWeight: number; matchSpeed: number; activity: string | null; engineMs: number }
   | { type: 'error'; id: number | null; code: string; message: string };
