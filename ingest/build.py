@@ -12,7 +12,9 @@ from .clean import Broken, find_broken
 from .contacts import CONTACT_POINTS, CONTACT_VERSION, ContactThresholds, contact_bits, foot_contacts, summary
 from .config import BuildConfig, DbSpec
 from .correlation import hand_foot_correlation
+from .errors import IngestError
 from .floor import floor_height
+from .ladder import measure_clip, summarise
 from .features import (DIMS, GROUPS, WINDOW, fit_normaliser, fit_pca, raw_features, resample_positions,
                        resample_quats, to_feature_frame, window_ends, window_samples)
 from .rotations import matrix_to_quat, yaw_of_quat
@@ -163,6 +165,23 @@ def mirrored_features(other: np.ndarray, other_norm: tuple[np.ndarray, np.ndarra
     return out
 
 
+def heights_of(subjects: list[dict]) -> float:
+    return float(np.mean([s["height"] for s in subjects]))
+
+
+def ladder_meta(clips: list[Clip], reference_height: float, fs: float) -> dict:
+    """META.ladder (ingest/ladder.py): the ladder each clip climbs and one summary for the app. A clip
+    whose motion does not show a ladder (no two rungs stood on) is listed under `skipped`, not fatal."""
+    per, skipped = [], []
+    for i, c in enumerate(clips):
+        try:
+            per.append({"clip": i, **measure_clip(c.positions, c.head_quat, fs, c.name)})
+        except IngestError as e:
+            skipped.append({"clip": i, "name": c.name, "reason": str(e)})
+    out: dict = summarise(per, reference_height) if per else {}
+    return {**out, "clips": per, "skipped": skipped}
+
+
 def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
              heights: dict[str, tuple[float, str]] | None = None) -> Built:
     """Windows, features, normalisation, PCA, quantisation and the file itself. `heights` (subject →
@@ -255,6 +274,7 @@ def assemble(spec: DbSpec, trials: list[Trial], cfg: BuildConfig,
         "rejected": [{"trial": t.trial, "correlation": _r(t.correlation, 4), "reason": t.reason}
                      for t in trials if not t.kept],
         "missing": spec.missing,
+        **({"ladder": ladder_meta(clips, heights_of(subjects), cfg.sample_rate)} if spec.scene == "ladder" else {}),
         # The CONT section (docs/motiondb-format.md): its layout version, its bits, and the thresholds of
         # each skeleton that labelled it.
         "contacts": {"version": CONTACT_VERSION, "points": CONTACT_POINTS,

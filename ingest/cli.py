@@ -139,6 +139,9 @@ def build_all(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path = 
                  "attribution": spec.attribution}
         if spec.source == "bandai-namco-1":
             entry["licenceFile"] = BN_LICENCE_FILE
+        lad = b.meta.get("ladder")
+        if lad is not None and "spacing" in lad:
+            entry["ladder"] = {k: v for k, v in lad.items() if k not in ("clips", "skipped")}
         index["databases"].append(entry)
     # Databases left over from an earlier build (a style that is gone, say) would not be in the index.
     names = {f"{s.name}.cmdb" for s, _, _ in built}
@@ -162,6 +165,16 @@ def build_all(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path = 
         log(f"missing {name}: {len(trials)} trial(s) not present: {' '.join(trials)}")
     for r in index["rejected"]:
         log(f"rejected {r['database']}/{r['trial']}: {r['reason']}")
+    for spec, trials, b in built:
+        lad = b.meta.get("ladder")
+        if lad is None:
+            continue
+        if "spacing" in lad:
+            log(f"ladder {spec.name}: rungs every {lad['spacing']:.3f} m from {lad['firstRung']:.3f} m, base "
+                f"{lad['distance']:.3f} m ahead, lean {lad['lean']:.3f} m/m, width {lad['width']:.3f} m "
+                f"({len(lad['clips'])} clip(s))")
+        for sk in lad["skipped"]:
+            log(f"ladder {spec.name}: clip {sk['name']} not used: {sk['reason']}")
     log(f"rebuild time {elapsed:.1f} s")
     return {"index": index, "built": built, "elapsed": elapsed}
 

@@ -66,6 +66,9 @@ class DbSpec:
     # How the floor is found in each trial (ingest/floor.py; activities.json "floor"): "floorFrames" where
     # the feet spend much of the trial off the floor (climbing a ladder).
     floor: str = "median"
+    # A prop the motion was captured on, measured from the motion and recorded in META and index.json
+    # (activities.json "scene"): "ladder" (ingest/ladder.py) or None.
+    scene: str | None = None
 
 
 _STYLE_FILE = re.compile(r"^(?P<prefix>.+?)_(?P<motion>[^_]+)_(?P<style>[^_]+)_(?P<take>\d+)\.bvh$")
@@ -92,6 +95,12 @@ def _floor(value, activity: str) -> str:
     return value
 
 
+def _scene(value, activity: str) -> str | None:
+    if value not in (None, "ladder"):
+        raise IngestError(f"activities.{activity}.scene must be \"ladder\" or absent, not {value!r}")
+    return value
+
+
 def plan(source_root: Path, catalogue: dict) -> list[DbSpec]:
     """Resolve the catalogue against the files present under `source_root`. Activities with no
     trial present produce no database (their trials are listed as missing); styles are discovered
@@ -105,7 +114,8 @@ def plan(source_root: Path, catalogue: dict) -> list[DbSpec]:
                       mirror_windows=bool(entry.get("mirrorWindows", True)),
                       augmentation=_augmentation(entry.get("augmentation"), activity),
                       contact=entry.get("contact"),
-                      floor=_floor(entry.get("floor", "median"), activity))
+                      floor=_floor(entry.get("floor", "median"), activity),
+                      scene=_scene(entry.get("scene"), activity))
         for trial in sorted(set(entry["trials"])):
             found = next((source_root / d / f"{trial}.bvh" for d in src["dirs"]
                           if (source_root / d / f"{trial}.bvh").is_file()), None)

@@ -192,3 +192,20 @@ def test_determinism_and_check(real_build, tmp_path):
     with redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
         assert check(MOCAP, out2, BuildConfig(), CATALOGUE) == 1
     assert f"{p}: differs" in err.getvalue() and "old.cmdb: not produced" in err.getvalue()
+
+
+def test_the_climbing_ladder_is_measured_from_both_climbers(real_build):
+    res, out, log = real_build
+    d = db(out, "climbing")
+    lad = d.meta["ladder"]
+    assert [c["clip"] for c in lad["clips"]] == [0, 1] and lad["skipped"] == []
+    assert 0.25 <= lad["spacing"] <= 0.32  # a real ladder's rungs, about a foot apart
+    assert 0.2 <= lad["firstRung"] <= 0.35 and 0.2 <= lad["distance"] <= 0.5 and 0.1 <= lad["lean"] <= 0.5
+    for c in lad["clips"]:
+        steps = np.diff(c["rungTops"])
+        assert np.all(np.abs(steps - lad["spacing"]) < 0.03), c  # evenly spaced rungs in every clip
+    idx = json.loads((out / "index.json").read_text())
+    (entry,) = [e for e in idx["databases"] if e["name"] == "climbing"]
+    assert entry["ladder"] == {k: v for k, v in lad.items() if k not in ("clips", "skipped")}
+    assert re.search(r"^ladder climbing: rungs every 0\.2\d\d m", log, re.M)
+    assert all("ladder" not in db(out, n).meta for n in ("basketball", "boxing", "running"))
