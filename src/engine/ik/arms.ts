@@ -12,7 +12,8 @@
 // it (VRIK's shoulder rotation); rotations of the clavicle bone, so its length stays exact.
 // Untracked hand: a relaxed "holding" pose relative to the chest: upper arm hanging, forearm tilted
 // forward, the controller pointing forward and down.
-import { AXIS_NEG_Z, AXIS_X, AXIS_Y, qmul, qrotate } from './math.ts';
+import { quat, vec3 } from 'gl-matrix';
+import { AXIS_NEG_Z, AXIS_X, AXIS_Y } from './math.ts';
 import type { FloatArray } from './math.ts';
 
 const DEG = Math.PI / 180;
@@ -42,21 +43,22 @@ export const DEFAULT_ARM: ArmOptions = {
 export const EH_DX = 0, EH_DY = 1, EH_DZ = 2, EH_WEIGHT = 3;
 
 /**
- * Writes the elbow pole direction (world; a direction from the shoulder joint) for one arm to out[o..o+2].
- * side: −1 left, +1 right. chestQ[cqo..]: chest rotation. args[ao..] (EH_*): the unit direction shoulder →
- * hand target and the share of the controller in the pole (0 to ignore it). handQ[hqo..]: the hand's
+ * Writes the elbow pole direction (world; a direction from the shoulder joint) for one arm to out[0..2].
+ * side: −1 left, +1 right. chestQ: chest rotation. args[ao..] (EH_*): the unit direction shoulder →
+ * hand target and the share of the controller in the pole (0 to ignore it). handQ: the hand's
  * (controller's) orientation; axis[0..2]: the wrist → elbow direction in the controller's frame.
+ * (gl-matrix style: small arrays, callers pass views of their packed registers made once.)
  */
 export function elbowHint(
-  out: FloatArray, o: number, side: number, chestQ: FloatArray, cqo: number, args: FloatArray, ao: number,
-  handQ: FloatArray, hqo: number, axis: FloatArray,
+  out: FloatArray, side: number, chestQ: FloatArray, args: FloatArray, ao: number, handQ: FloatArray, axis: FloatArray,
 ): void {
+  const o = 0;
   // Chest axes: right R, up U, forward F (= −Z at rest).
-  qrotate(out, o, chestQ, cqo, AXIS_Y, 0);
+  vec3.transformQuat(out, AXIS_Y, chestQ);
   const Ux = out[o], Uy = out[o + 1], Uz = out[o + 2];
-  qrotate(out, o, chestQ, cqo, AXIS_X, 0);
+  vec3.transformQuat(out, AXIS_X, chestQ);
   const Rx = out[o], Ry = out[o + 1], Rz = out[o + 2];
-  qrotate(out, o, chestQ, cqo, AXIS_NEG_Z, 0);
+  vec3.transformQuat(out, AXIS_NEG_Z, chestQ);
   const Fx = out[o], Fy = out[o + 1], Fz = out[o + 2];
   let low = -(args[ao] * Ux + args[ao + 1] * Uy + args[ao + 2] * Uz);
   low = low < 0 ? 0 : low > 1 ? 1 : low;
@@ -69,7 +71,7 @@ export function elbowHint(
   px /= pl; py /= pl; pz /= pl;
   const w = args[ao + EH_WEIGHT];
   if (w > 0) {
-    qrotate(out, o, handQ, hqo, axis, 0);
+    vec3.transformQuat(out, axis, handQ);
     const k = 1 - w;
     px = px * k + out[o] * w; py = py * k + out[o + 1] * w; pz = pz * k + out[o + 2] * w;
   }
@@ -80,18 +82,17 @@ export function elbowHint(
 export const CL_RX = 0, CL_RY = 1, CL_RZ = 2, CL_REACH = 3, CL_MAX_LIFT = 4, CL_MAX_REACH = 5;
 
 /**
- * Writes the clavicle's world rotation to outQ[qo..]: the chest rotation, then a lift about the chest's
+ * Writes the clavicle's world rotation to outQ: the chest rotation, then a lift about the chest's
  * forward axis and a protraction about its up axis. args[ao..] (CL_*): the hand target relative to the
  * rest shoulder joint (world), the arm's reach, the largest lift and protraction (radians).
- * side: −1 left, +1 right. scratch: ≥ 8 floats, not aliasing outQ.
+ * side: −1 left, +1 right. scratch: ≥ 4 floats, not aliasing outQ.
  */
 export function clavicleRotation(
-  outQ: FloatArray, qo: number, side: number, chestQ: FloatArray, cqo: number,
-  args: FloatArray, ao: number, scratch: FloatArray,
+  outQ: FloatArray, side: number, chestQ: FloatArray, args: FloatArray, ao: number, scratch: FloatArray,
 ): void {
-  qrotate(scratch, 0, chestQ, cqo, AXIS_Y, 0);
+  vec3.transformQuat(scratch, AXIS_Y, chestQ);
   const Ux = scratch[0], Uy = scratch[1], Uz = scratch[2];
-  qrotate(scratch, 0, chestQ, cqo, AXIS_NEG_Z, 0);
+  vec3.transformQuat(scratch, AXIS_NEG_Z, chestQ);
   const Fx = scratch[0], Fy = scratch[1], Fz = scratch[2];
   const rx = args[ao], ry = args[ao + 1], rz = args[ao + 2], reach = args[ao + CL_REACH];
   let up = (rx * Ux + ry * Uy + rz * Uz) / reach / 0.8;
@@ -103,10 +104,10 @@ export function clavicleRotation(
   // Left clavicle points −R: +angle about F lifts it, −angle about U brings it forward; mirrored on the right.
   let h = -0.5 * side * lift, sn = Math.sin(h);
   scratch[0] = Fx * sn; scratch[1] = Fy * sn; scratch[2] = Fz * sn; scratch[3] = Math.cos(h);
-  qmul(outQ, qo, scratch, 0, chestQ, cqo);
+  quat.multiply(outQ, scratch, chestQ);
   h = 0.5 * side * prot; sn = Math.sin(h);
   scratch[0] = Ux * sn; scratch[1] = Uy * sn; scratch[2] = Uz * sn; scratch[3] = Math.cos(h);
-  qmul(outQ, qo, scratch, 0, outQ, qo);
+  quat.multiply(outQ, scratch, outQ);
 }
 
 /** Layout of relaxedHand()'s argument array. */

@@ -23,7 +23,8 @@ import {
   DEFAULT_BODY, IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_QUAT, IN_LEFT_TRACKED, IN_RIGHT_POS,
   IN_RIGHT_QUAT, IN_RIGHT_TRACKED, IN_TIME, createInputFrame, type BodyCalibration, type PoseSolver,
 } from '../types.ts';
-import { AXIS_NEG_Z, AXIS_X, headingOf, qidentity, qmul, qrotate } from './math.ts';
+import { quat, vec3 } from 'gl-matrix';
+import { AXIS_NEG_Z, AXIS_X, headingOf } from './math.ts';
 import {
   CL_MAX_LIFT, CL_MAX_REACH, CL_REACH, DEFAULT_ARM, EH_WEIGHT, RH_ANGLE, RH_HEIGHT, RH_LEN1, RH_LEN2, RH_PITCH,
   RH_YAW, clavicleRotation, elbowHint, relaxPitchFor, relaxedHand, type ArmOptions,
@@ -141,6 +142,16 @@ export class IkSolver implements PoseSolver {
   private readonly r = new Float64Array(R_COUNT);
   /** A view of the scratch registers, made once (subarray allocates). */
   private readonly rScratch = this.r.subarray(R_SCRATCH, R_SCRATCH + 8);
+  // Views for gl-matrix (which reads whole small arrays), made once.
+  private readonly rTmp = this.r.subarray(R_TMP, R_TMP + 3);
+  private readonly rScratchQ = this.r.subarray(R_SCRATCH, R_SCRATCH + 4);
+  private readonly rLiveQ = this.r.subarray(R_LIVE_Q, R_LIVE_Q + 4);
+  private readonly rHandQ = this.r.subarray(R_HAND_Q, R_HAND_Q + 4);
+  private readonly rClavQ = this.r.subarray(R_CLAV_Q, R_CLAV_Q + 4);
+  private readonly rPole = this.r.subarray(R_TB + 3, R_TB + 6);
+  private readonly offV: readonly Float64Array[] = Array.from({ length: JOINT_COUNT }, (_, j) => this.off.subarray(3 * j, 3 * j + 3));
+  private readonly handQV: readonly Float64Array[] = [this.handQ.subarray(0, 4), this.handQ.subarray(4, 8)];
+  private readonly heldQRelV: readonly Float64Array[] = [this.heldQRel.subarray(0, 4), this.heldQRel.subarray(4, 8)];
   private readonly tp = new Float64Array(TORSO_PARAMS);
   private readonly lio = new Float64Array(6);
   private readonly yio = new Float64Array(4);
@@ -166,9 +177,9 @@ export class IkSolver implements PoseSolver {
     const st = this.state, f = this.f;
     st.steps = 0; st.snaps = 0; st.guardTrips = 0; st.leftStepping = false; st.rightStepping = false;
     this.head[0] = 0; this.head[1] = f[F_STANDING_HEAD_Y]; this.head[2] = 0;
-    qidentity(this.headQ, 0);
-    qidentity(this.handQ, 0); qidentity(this.handQ, 4);
-    qidentity(this.heldQRel, 0); qidentity(this.heldQRel, 4);
+    quat.identity(this.headQ);
+    quat.identity(this.handQV[0]); quat.identity(this.handQV[1]);
+    quat.identity(this.heldQRelV[0]); quat.identity(this.heldQRelV[1]);
     this.heldRel.fill(0);
     f[F_TRACK_W] = 0; f[F_TRACK_W + 1] = 0;
     f[F_VX] = 0; f[F_VZ] = 0; f[F_HEAD_YAW] = 0; f[F_LAST_TIME] = 0; f[F_DT] = 0;
@@ -370,10 +381,10 @@ export class IkSolver implements PoseSolver {
     }
 
     // Knee hint: forward between the pelvis's and the foot's facing, and a little out (knees over toes).
-    const q = this.torso.q;
-    qrotate(r, R_TMP, q, SEG_PELVIS, AXIS_NEG_Z, 0);
+    const pelvisQ = this.torso.seg[SEG_PELVIS >> 2];
+    vec3.transformQuat(this.rTmp, AXIS_NEG_Z, pelvisQ);
     const pfx = r[R_TMP], pfy = r[R_TMP + 1], pfz = r[R_TMP + 2];
-    qrotate(r, R_TMP, q, SEG_PELVIS, AXIS_X, 0);
+    vec3.transformQuat(this.rTmp, AXIS_X, pelvisQ);
     const out = 0.2 * g.sign;
     const tb = R_TB;
     r[tb] = ax; r[tb + 1] = ay; r[tb + 2] = az;
@@ -388,15 +399,15 @@ export class IkSolver implements PoseSolver {
   }
 
   private solveArm(side: number): void {
-    const a = ARM[side], o = this.opts, p = this.p, r = this.r, f = this.f, tq = this.torso.q, off = this.off;
+    const a = ARM[side], o = this.opts, p = this.p, r = this.r, f = this.f, chestQ = this.torso.seg[SEG_CHEST >> 2];
     const l1 = this.len[a.lower], l2 = this.len[a.hand];
     const bodyYaw = this.yawFilter.yaw;
     // Rest shoulder joint (before the clavicle moves): shoulder + chest · rest clavicle offset.
-    qrotate(r, R_TMP, tq, SEG_CHEST, off, 3 * a.upper);
+    vec3.transformQuat(this.rTmp, this.offV[a.upper], chestQ);
     const sx = p[3 * a.shoulder] + r[R_TMP], sy = p[3 * a.shoulder + 1] + r[R_TMP + 1], sz = p[3 * a.shoulder + 2] + r[R_TMP + 2];
 
     // Relaxed target and orientation, in the chest's yaw.
-    qrotate(r, R_TMP, tq, SEG_CHEST, AXIS_NEG_Z, 0);
+    vec3.transformQuat(this.rTmp, AXIS_NEG_Z, chestQ);
     const A = R_ARGS;
     r[A] = sx; r[A + 1] = sy; r[A + 2] = sz; r[A + RH_YAW] = Math.atan2(-r[R_TMP], -r[R_TMP + 2]);
     r[A + RH_LEN1] = l1; r[A + RH_LEN2] = l2; r[A + RH_HEIGHT] = f[F_HEIGHT];
@@ -412,14 +423,14 @@ export class IkSolver implements PoseSolver {
       // Into the body-yaw frame: rotate by −yaw about Y.
       this.heldRel[hr] = rx * c - rz * sn; this.heldRel[hr + 1] = ry; this.heldRel[hr + 2] = rx * sn + rz * c;
       r[S] = 0; r[S + 1] = -sh; r[S + 2] = 0; r[S + 3] = ch;
-      qmul(this.heldQRel, hq, r, S, this.handQ, hq);
+      quat.multiply(this.heldQRelV[side], this.rScratchQ, this.handQV[side]);
       r[R_LIVE_P] = this.live[hr]; r[R_LIVE_P + 1] = this.live[hr + 1]; r[R_LIVE_P + 2] = this.live[hr + 2];
       for (let i = 0; i < 4; i++) r[R_LIVE_Q + i] = this.handQ[hq + i];
     } else {
       const x = this.heldRel[hr], z = this.heldRel[hr + 2];
       r[R_LIVE_P] = head[0] + x * c + z * sn; r[R_LIVE_P + 1] = head[1] + this.heldRel[hr + 1]; r[R_LIVE_P + 2] = head[2] - x * sn + z * c;
       r[S] = 0; r[S + 1] = sh; r[S + 2] = 0; r[S + 3] = ch;
-      qmul(r, R_LIVE_Q, r, S, this.heldQRel, hq);
+      quat.multiply(this.rLiveQ, this.rScratchQ, this.heldQRelV[side]);
     }
 
     // Blend relaxed → live with the tracked weight (smoothstepped: no velocity jump at either end);
@@ -441,8 +452,8 @@ export class IkSolver implements PoseSolver {
     // Clavicle, then the shoulder joint it carries.
     r[A] = tx - sx; r[A + 1] = ty - sy; r[A + 2] = tz - sz; r[A + CL_REACH] = l1 + l2;
     r[A + CL_MAX_LIFT] = o.maxClavicleLift; r[A + CL_MAX_REACH] = o.maxClavicleReach;
-    clavicleRotation(r, R_CLAV_Q, a.sign, tq, SEG_CHEST, r, A, this.rScratch);
-    qrotate(r, R_TMP, r, R_CLAV_Q, off, 3 * a.upper);
+    clavicleRotation(this.rClavQ, a.sign, chestQ, r, A, this.rScratch);
+    vec3.transformQuat(this.rTmp, this.offV[a.upper], this.rClavQ);
     const ux = p[3 * a.shoulder] + r[R_TMP], uy = p[3 * a.shoulder + 1] + r[R_TMP + 1], uz = p[3 * a.shoulder + 2] + r[R_TMP + 2];
     p[3 * a.upper] = ux; p[3 * a.upper + 1] = uy; p[3 * a.upper + 2] = uz;
 
@@ -452,7 +463,7 @@ export class IkSolver implements PoseSolver {
     if (dl > 1e-9) { dx /= dl; dy /= dl; dz /= dl; } else { dx = 0; dy = -1; dz = 0; }
     r[A] = dx; r[A + 1] = dy; r[A + 2] = dz; r[A + EH_WEIGHT] = o.controllerElbowWeight * w;
     const tb = R_TB;
-    elbowHint(r, tb + 3, a.sign, tq, SEG_CHEST, r, A, r, R_HAND_Q, this.forearmAxis);
+    elbowHint(this.rPole, a.sign, chestQ, r, A, this.rHandQ, this.forearmAxis);
     r[tb] = tx; r[tb + 1] = ty; r[tb + 2] = tz; r[tb + 6] = l1; r[tb + 7] = l2;
     twoBone(p, a.upper, a.lower, a.hand, r, tb);
   }

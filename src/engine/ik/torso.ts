@@ -10,7 +10,8 @@
 // its exact rest length and the pelvis simply ends where the chain puts it: crouch and the pelvis
 // follows the head down (the legs then bend to reach the planted feet).
 import { J } from '../skeleton.ts';
-import { AXIS_Y, TWO_PI, qfromTo, qmul, qrotate } from './math.ts';
+import { quat, vec3 } from 'gl-matrix';
+import { AXIS_Y, TWO_PI } from './math.ts';
 
 export interface TorsoOptions {
   /** Share of the head's horizontal offset from the feet taken up by leaning (the rest moves the pelvis). */
@@ -64,8 +65,14 @@ export class Torso {
   readonly opts: TorsoOptions;
   /** World rotation of each segment: pelvis, spine, chest, neck (see SEG_*), from the last solve. */
   readonly q = new Float64Array(16);
+  /** Views of q per segment (index = SEG_* / 4), made once: gl-matrix reads whole small arrays. */
+  readonly seg: readonly Float64Array[] = [0, 4, 8, 12].map((o) => this.q.subarray(o, o + 4));
   // Registers: [0..2] a vector, [3] yaw, [4..7] a quaternion.
   private readonly tmp = new Float64Array(8);
+  private readonly tmpQ = this.tmp.subarray(4, 8);
+  /** Per-joint views of the rest offsets passed to solve() (rebuilt only if another array is passed). */
+  private offViews: Float64Array[] = [];
+  private offOf: Float64Array | null = null;
 
   constructor(opts: Partial<TorsoOptions> = {}) {
     this.opts = { ...DEFAULT_TORSO, ...opts };
@@ -78,6 +85,7 @@ export class Torso {
    */
   solve(pose: Float64Array, off: Float64Array, headQ: Float64Array, hqo: number, par: Float64Array): void {
     const o = this.opts, tmp = this.tmp;
+    if (this.offOf !== off) this.viewOffsets(off);
     const bodyYaw = par[T_BODY_YAW], spineLength = par[T_SPINE_LENGTH], standingHeadY = par[T_STANDING_HEAD_Y];
     const hx = pose[3 * J.head], hy = pose[3 * J.head + 1], hz = pose[3 * J.head + 2];
     const fbx = -Math.sin(bodyYaw), fbz = -Math.cos(bodyYaw);
@@ -123,7 +131,7 @@ export class Torso {
     tmp[3] = bodyYaw + o.twistChest * twist;
     this.segment(SEG_CHEST);
     // Neck: half way between the chest's up and the head's up.
-    qrotate(tmp, 0, this.q, SEG_CHEST, AXIS_Y, 0);
+    vec3.transformQuat(tmp, AXIS_Y, this.seg[SEG_CHEST >> 2]);
     let nx = tmp[0] + ux, ny = tmp[1] + uy, nz = tmp[2] + uz;
     const nl = Math.sqrt(nx * nx + ny * ny + nz * nz);
     if (nl > 1e-6) { nx /= nl; ny /= nl; nz /= nl; } else { nx = tmp[0]; ny = tmp[1]; nz = tmp[2]; }
@@ -142,6 +150,13 @@ export class Torso {
     this.above(pose, off, J.rightUpperLeg, J.hips, SEG_PELVIS);
   }
 
+  /** Per-joint views of `off` (set-up: kept out of solve(), whose optimised code then holds no closure). */
+  private viewOffsets(off: Float64Array): void {
+    this.offOf = off;
+    this.offViews = [];
+    for (let j = 0; 3 * j < off.length; j++) this.offViews.push(off.subarray(3 * j, 3 * j + 3));
+  }
+
   /** Segment rotation from the lean tmp[0], tmp[2] and yaw tmp[3]: tilt world up to (lx, √(1−l²), lz), then yaw. */
   private segment(at: number): void {
     const tmp = this.tmp;
@@ -153,16 +168,17 @@ export class Torso {
 
   /** Segment rotation tilting world up onto the unit vector tmp[0..2], after the yaw tmp[3]. */
   private segmentUp(at: number): void {
-    const q = this.q, tmp = this.tmp, h = 0.5 * tmp[3];
-    qfromTo(q, at, AXIS_Y, 0, tmp, 0);
+    const q = this.seg[at >> 2], tmp = this.tmp, h = 0.5 * tmp[3];
+    // rotationTo reads tmp[0..2] only (a vec3 view would be one more array).
+    quat.rotationTo(q, AXIS_Y, tmp);
     tmp[4] = 0; tmp[5] = Math.sin(h); tmp[6] = 0; tmp[7] = Math.cos(h);
-    qmul(q, at, q, at, tmp, 4);
+    quat.multiply(q, q, this.tmpQ);
   }
 
   /** pose[parent] = pose[child] − R_seg · off[child] */
   private below(pose: Float64Array, off: Float64Array, parent: number, child: number, seg: number): void {
     const t = this.tmp;
-    qrotate(t, 0, this.q, seg, off, 3 * child);
+    vec3.transformQuat(t, this.offViews[child], this.seg[seg >> 2]);
     pose[3 * parent] = pose[3 * child] - t[0];
     pose[3 * parent + 1] = pose[3 * child + 1] - t[1];
     pose[3 * parent + 2] = pose[3 * child + 2] - t[2];
@@ -171,7 +187,7 @@ export class Torso {
   /** pose[child] = pose[parent] + R_seg · off[child] */
   private above(pose: Float64Array, off: Float64Array, child: number, parent: number, seg: number): void {
     const t = this.tmp;
-    qrotate(t, 0, this.q, seg, off, 3 * child);
+    vec3.transformQuat(t, this.offViews[child], this.seg[seg >> 2]);
     pose[3 * child] = pose[3 * parent] + t[0];
     pose[3 * child + 1] = pose[3 * parent + 1] + t[1];
     pose[3 * child + 2] = pose[3 * parent + 2] + t[2];
