@@ -212,23 +212,47 @@ export class RotationSolver {
     this.frame(J.neck, p, s);
     if (!headOk) quat.copy(g[J.head], g[J.neck]);
 
-    for (let side = 0; side < 2; side++) this.arm(side, input);
+    for (let side = 0; side < 2; side++) this.arm(side, input, true);
     for (let side = 0; side < 2; side++) this.leg(side);
 
     // Local rotations, in the previous frame's hemisphere.
-    for (let j = 0; j < JOINT_COUNT; j++) {
-      const q = this.q, par = PARENTS[j];
-      if (par < 0) quat.copy(q, g[j]);
-      else { quat.conjugate(q, g[par]); quat.multiply(q, q, g[j]); }
-      quat.normalize(q, q);
-      const o = 4 * j, pl = this.prevLocal;
-      if (this.hasPrev && q[0] * pl[o] + q[1] * pl[o + 1] + q[2] * pl[o + 2] + q[3] * pl[o + 3] < 0) quat.scale(q, q, -1);
-      else if (!this.hasPrev && q[3] < 0) quat.scale(q, q, -1);
-      pl[o] = q[0]; pl[o + 1] = q[1]; pl[o + 2] = q[2]; pl[o + 3] = q[3];
-      out[o] = q[0]; out[o + 1] = q[1]; out[o + 2] = q[2]; out[o + 3] = q[3];
-    }
+    for (let j = 0; j < JOINT_COUNT; j++) this.writeLocal(j, out);
     this.hasPrev = true;
     return true;
+  }
+
+  /**
+   * Re-solves only the arms below the clavicles (upper arm, forearm, hand) for a pose whose other joints are
+   * those of the last solve() (RigFit moves the elbows and wrists of a rig's own skeleton), keeping every
+   * other rotation as it was. Writes those joints' local rotations into out.
+   */
+  resolveArms(pose: Arr, input: Float64Array | null, out: Arr): boolean {
+    const P = this.pose;
+    for (let i = 0; i < POSE_FLOATS; i++) {
+      const v = pose[i];
+      if (!(v - v === 0)) return false;
+      P[i] = v;
+    }
+    for (let side = 0; side < 2; side++) {
+      this.arm(side, input, false);
+      const L = side === 0;
+      this.writeLocal(L ? J.leftUpperArm : J.rightUpperArm, out);
+      this.writeLocal(L ? J.leftLowerArm : J.rightLowerArm, out);
+      this.writeLocal(L ? J.leftHand : J.rightHand, out);
+    }
+    return true;
+  }
+
+  private writeLocal(j: number, out: Arr): void {
+    const q = this.q, par = PARENTS[j], g = this.g;
+    if (par < 0) quat.copy(q, g[j]);
+    else { quat.conjugate(q, g[par]); quat.multiply(q, q, g[j]); }
+    quat.normalize(q, q);
+    const o = 4 * j, pl = this.prevLocal;
+    if (this.hasPrev && q[0] * pl[o] + q[1] * pl[o + 1] + q[2] * pl[o + 2] + q[3] * pl[o + 3] < 0) quat.scale(q, q, -1);
+    else if (!this.hasPrev && q[3] < 0) quat.scale(q, q, -1);
+    pl[o] = q[0]; pl[o + 1] = q[1]; pl[o + 2] = q[2]; pl[o + 3] = q[3];
+    out[o] = q[0]; out[o + 1] = q[1]; out[o + 2] = q[2]; out[o + 3] = q[3];
   }
 
   /**
@@ -257,7 +281,7 @@ export class RotationSolver {
 
   // -------------------------------------------------------------------------------------------- limbs
 
-  private arm(side: number, input: Float64Array | null): void {
+  private arm(side: number, input: Float64Array | null, clavicle: boolean): void {
     const L = side === 0;
     const sh = L ? J.leftShoulder : J.rightShoulder, ua = L ? J.leftUpperArm : J.rightUpperArm;
     const la = L ? J.leftLowerArm : J.rightLowerArm, ha = L ? J.leftHand : J.rightHand;
@@ -272,9 +296,11 @@ export class RotationSolver {
     this.handFromDevice[side] = dev ? 1 : 0;
 
     // Clavicle: towards the shoulder joint, up with the chest.
-    this.diff(p, ua, sh);
-    this.carried(s, J.chest, sh);
-    this.frame(sh, p, s);
+    if (clavicle) {
+      this.diff(p, ua, sh);
+      this.carried(s, J.chest, sh);
+      this.frame(sh, p, s);
+    }
 
     // Upper arm: the forearm's bend sets the twist (a straight arm keeps the clavicle's).
     this.diff(p, la, ua);
