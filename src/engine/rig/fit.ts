@@ -3,8 +3,8 @@
 // controllers. RigFit poses the rig's own skeleton with the pose's rotations (forward kinematics from the
 // pose's hips), re-solves each arm shoulder → elbow → wrist onto the pose's wrist with the rig's bone
 // lengths (two-bone IK, bending towards the pose's elbow), and re-solves the arms' rotations on that
-// fitted pose (the rest of the rig keeps the first rotations). So the rig's wrists reach the pose's wrists wherever its arms can; everything else keeps the pose's
-// bone directions. Pure and allocation-free per frame.
+// fitted pose (the rest of the rig keeps the first rotations). So the rig's wrists reach the pose's wrists
+// wherever its arms can; everything else keeps the pose's bone directions. Pure, allocation-free per frame.
 import { J, JOINT_COUNT, PARENTS, POSE_FLOATS } from '../skeleton.ts';
 import { solveTwoBone } from '../ik/two-bone.ts';
 import { ROTATION_FLOATS, RotationSolver, forwardKinematics } from './rotations.ts';
