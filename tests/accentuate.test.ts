@@ -37,7 +37,9 @@ function maxDistFromHead(p: Float32Array): number {
 describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () => {
   it('a trial fed back with k = 1 and its own windows in the database reproduces its poses within 1 cm', () => {
     const db = load('boxing');
-    const engine = createEngine(db, { params: { kLeft: 1, kRight: 1 } });
+    // Without the foot lock: it holds a planted foot still where the captured one creeps a few millimetres, and
+    // this test is about the blend reproducing the poses (tests/foot-lock.test.ts tests the lock).
+    const engine = createEngine(db, { params: { kLeft: 1, kRight: 1, footLock: false } });
     const clip = 0;
     const c = db.meta.clips[clip];
     // Only this clip's subject searchable (boxing has two boxers): the bones are then the subject's own
@@ -186,7 +188,8 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     const db = load('basketball');
     const lowest = (p: Float32Array) => Math.min(p[3 * J.leftFoot + 1], p[3 * J.leftToes + 1], p[3 * J.rightFoot + 1], p[3 * J.rightToes + 1]);
     const run = (floorContact: boolean) => {
-      const engine = createEngine(db, { params: { floorContact } });
+      // The foot lock keeps feet out of the floor too: off here, so that floorContact alone is tested.
+      const engine = createEngine(db, { params: { floorContact, footLock: false } });
       engine.excludeClip(0);
       const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS);
       let min = Infinity;

@@ -20,6 +20,8 @@ import { windowHeadHeights, withHeadHeight } from './head-height.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
 import { twoBone } from './ik/two-bone.ts';
 import { wristsFromArmSpan } from './ik/calibration.ts';
+import { DEFAULT_FOOT_LOCK, FootLock, FL_DT, FL_HEAD_SPEED, FL_STEP_WEIGHT, FL_MIX, FL_WEIGHT_L, FL_WEIGHT_R, FL_YAW, type FootLockParams } from './foot-lock.ts';
+import { CONTACT_LEFT_FOOT, CONTACT_LEFT_TOES, CONTACT_RIGHT_FOOT, CONTACT_RIGHT_TOES } from './dbtypes.ts';
 
 /** The joints smoothLegsInWorld predicts in the world. Not the hips and thighs: the bones are rebuilt from the
  * hips, so moving the hips with the legs would only translate the body, which is then hung from the head. */
@@ -27,7 +29,7 @@ const WORLD_LEG_JOINTS = Int8Array.from([J.leftLowerLeg, J.leftFoot, J.leftToes,
 /** The bones a calibrated arm span sets: chest to wrist, both arms. */
 const ARM_BONES = [...LEFT_ARM, ...RIGHT_ARM];
 
-export interface AccentParams {
+export interface AccentParams extends FootLockParams {
   kLeft: number;
   kRight: number;
   /** Largest normalised full-feature distance a match may have; Infinity disables the threshold. */
@@ -70,6 +72,7 @@ export interface AccentParams {
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
   kLeft: 20, kRight: 20, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
   smoothScale: 3, smoothMin: 0.2, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, smoothPredict: true, smoothLegsInWorld: true,
+  ...DEFAULT_FOOT_LOCK,
 };
 
 /** A frame's profile, in ms, when `profile` is on: featurise, search, align + blend, the rest. */
@@ -122,6 +125,11 @@ export class Accentuator implements PoseSolver {
   /** Matches used by the last frame, per hand. */
   readonly matches = new Int32Array(2);
   profile = false;
+  /**
+   * Planted feet held where they landed (foot-lock.ts): its contact, locked and weight arrays are the frame's
+   * per-foot state (the panel's overlay reads them). Inactive where the database has no contact labels.
+   */
+  readonly footLock = new FootLock();
   readonly timings = new Float64Array(STAGES.length);
 
   private readonly opts: AccentuatorOptions;
@@ -330,6 +338,7 @@ export class Accentuator implements PoseSolver {
     this.hasSmoothed = false;
     this.hasLastGood = false;
     this.hasHead = false;
+    this.footLock.reset();
     this.f[F_FALLBACK] = 0;
     this.f[F_ARM_IK] = 0; this.f[F_ARM_IK + 1] = 0;
     this.f[F_SPEED] = 0;
@@ -371,6 +380,7 @@ export class Accentuator implements PoseSolver {
       if (this.hasLastGood && dx * dx + dy * dy + dz * dz > TELEPORT_METRES * TELEPORT_METRES) {
         this.featuriser.reset();
         this.hasSmoothed = false;
+        this.footLock.reset(); // the body jumped with the head: planted feet go with it, no blend
       } else if (this.hasHead) {
         this.headStep[0] = dx; this.headStep[1] = dy; this.headStep[2] = dz;
       }
@@ -461,9 +471,10 @@ export class Accentuator implements PoseSolver {
       }
     }
     const mw = this.mw;
-    if (nl + nr === 0) { mw[MW_WEIGHT] = 0; return; }
+    if (nl + nr === 0) { mw[MW_WEIGHT] = 0; this.footLock.io[FL_WEIGHT_L] = 0; this.footLock.io[FL_WEIGHT_R] = 0; return; }
     this.f[F_SPEED] = nl > 0 && nr > 0 ? speed / 2 : speed;
     blendPoses(this.candidates[0], this.weights[0], nl, this.candidates[1], this.weights[1], nr, this.blended);
+    this.blendContacts();
     mw[MW_SCALE] = P.smoothScale; mw[MW_MIN] = P.smoothMin; mw[MW_STEPS] = this.f[F_DT] * 90;
     matchWeight(mw);
     if (P.smooth && P.smoothPredict) {
@@ -486,6 +497,29 @@ export class Accentuator implements PoseSolver {
     }
     if (!this.hasSmoothed || !P.smooth) { this.smoothed.set(this.blended); this.hasSmoothed = true; }
     else ewmaStep(this.smoothed, this.blended, mw, MW_STEP_WEIGHT);
+  }
+
+  /**
+   * The matched windows' foot contacts under the weights the legs are blended with (blend.ts: half from each
+   * hand's normalised weights, or all from the one hand that has matches), into the foot lock's inputs.
+   */
+  private blendContacts(): void {
+    const io = this.footLock.io, c = this.db.contacts;
+    io[FL_WEIGHT_L] = 0; io[FL_WEIGHT_R] = 0;
+    if (!c) return;
+    const nl = this.matches[0], nr = this.matches[1];
+    // A foot counts as planted when its ankle is, or (footContactToes) its toes are.
+    const lm = this.params.footContactToes ? CONTACT_LEFT_FOOT | CONTACT_LEFT_TOES : CONTACT_LEFT_FOOT;
+    const rm = this.params.footContactToes ? CONTACT_RIGHT_FOOT | CONTACT_RIGHT_TOES : CONTACT_RIGHT_FOOT;
+    for (let h = 0; h < 2; h++) {
+      const n = this.matches[h];
+      const share = n > 0 ? (nl > 0 && nr > 0 ? 0.5 : 1) : 0;
+      for (let m = 0; m < n; m++) {
+        const bits = c[windowPoseRow(this.db, this.rows[h][m])], w = share * this.weights[h][m];
+        if (bits & lm) io[FL_WEIGHT_L] += w;
+        if (bits & rm) io[FL_WEIGHT_R] += w;
+      }
+    }
   }
 
   /**
@@ -530,7 +564,7 @@ export class Accentuator implements PoseSolver {
   /** The user's body: the smoothed pose with exact bones, hung under the head, mixed with IK, hands pulled. */
   private compose(input: Float64Array, out: Float32Array): void {
     const s = this.f[F_MIX];
-    if (!this.hasSmoothed || !(s > 0)) { out.set(this.ikPose); return; }
+    if (!this.hasSmoothed || !(s > 0)) { out.set(this.ikPose); this.footLock.reset(); return; }
     const nl = this.matches[0], nr = this.matches[1];
     out.set(this.smoothed);
     enforceBoneLengths(out, this.lengths, this.scratch);
@@ -558,6 +592,19 @@ export class Accentuator implements PoseSolver {
     this.pullHands(out, input, lengths);
     if (this.params.floorContact) this.keepFeetAboveFloor(out, lengths);
     for (let i = 0; i < HINGES.length; i++) limitHingeAngle(out, HINGES[i][0], HINGES[i][1], HINGES[i][2], this.hingeLimit);
+    if (this.db.contacts) this.lockFeet(out, lengths);
+  }
+
+  /** Holds planted feet where they landed (foot-lock.ts), with this frame's time step and head motion. */
+  private lockFeet(out: Float32Array, lengths: Float64Array): void {
+    const io = this.footLock.io, dt = this.f[F_DT];
+    io[FL_DT] = dt;
+    const hx = this.headStep[0], hz = this.headStep[2];
+    io[FL_HEAD_SPEED] = Math.sqrt(hx * hx + hz * hz) / dt;
+    io[FL_YAW] = this.featuriser.output.yaw;
+    io[FL_STEP_WEIGHT] = this.mw[MW_STEP_WEIGHT];
+    io[FL_MIX] = this.f[F_MIX];
+    this.footLock.apply(out, lengths, this.params);
   }
 
   /** Whatever went wrong upstream, never hand a NaN to the renderer. */
