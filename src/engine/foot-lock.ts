@@ -290,9 +290,10 @@ export class FootLock {
       if (l > 1e-9 && toeLen > 0) { tx *= toeLen / l; ty *= toeLen / l; tz *= toeLen / l; } else { tx = pvx; ty = pvy; tz = pvz; }
     }
     pose[t] = pose[a] + tx; pose[t + 1] = pose[a + 1] + ty; pose[t + 2] = pose[a + 2] + tz;
-    // The floor: lift the foot's lowest point onto it.
+    // The floor: lift the foot's lowest point onto it, where this module moved the foot (a foot it left alone
+    // is the pose's, and floorContact's business).
     const low = Math.min(pose[a + 1], pose[t + 1]);
-    if (low < 0) {
+    if (low < 0 && (active || this.f[F_DROP] > 0)) {
       const g = this.args;
       g[0] = pose[a]; g[1] = pose[a + 1] - low; g[2] = pose[a + 2];
       this.solveLeg(pose, lengths, foot);
