@@ -1,5 +1,6 @@
 import { defineConfig } from 'vite';
 import { resolve } from 'node:path';
+import { relayPlugin } from './src/relay/vite-plugin.ts';
 
 // kd-tree-javascript and mnemonist are only imported from the Worker; Vite's dependency scanner does not
 // follow `new URL(..., import.meta.url)` workers, so without this the dev server re-optimises on first load
@@ -24,6 +25,8 @@ export const ISOLATION_HEADERS = {
 };
 
 export default defineConfig({
+  // The spectator relay (src/relay/), mounted on whichever server serves the page: ws(s)://<page origin>/relay.
+  plugins: [relayPlugin()],
   server: { host: '127.0.0.1', port: 5173, headers: ISOLATION_HEADERS },
   preview: { host: '127.0.0.1', port: 4173, headers: ISOLATION_HEADERS },
   optimizeDeps: { include: ['kd-tree-javascript', 'mnemonist', 'iwer'] },
