@@ -36,7 +36,8 @@ export class BroadcastTransport implements StreamTransport {
     return !!this.channel && now - this.lastHello <= SPECTATOR_TIMEOUT_MS && now - this.lastSent >= SEND_INTERVAL_MS;
   }
 
-  clock(now: number): number { return now; }
+  /** Tabs have different time origins: the wall clock is what they share. */
+  clock(now: number): number { return performance.timeOrigin + now; }
 
   sendFrame(bytes: Uint8Array): void { this.lastSent = performance.now(); this.channel?.postMessage(bytes); }
 

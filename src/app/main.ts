@@ -2,7 +2,8 @@
 // own navigator.xr before three.js looks at it), builds the core and runs the page mode the URL picks,
 // then publishes the test hooks.
 //   ?emulate=1    an emulated Meta Quest 3 (IWER) with keyboard/mouse control, so Enter VR works here
-//   ?spectator=1  third-person view of the avatars another tab of this browser is drawing
+//   ?spectator=CODE  third-person view of the headset streaming to the relay's room CODE (any device of the network)
+//   ?spectator=1  the same for another tab of this browser, with a list of the relay's live rooms
 //   ?db=NAME      start with that database (default: boxing)
 //   ?fps=N        ask the headset for N Hz when it offers it (default: 90, the databases' rate)
 //   ?aa=0         no antialiasing (software-rendered test browsers)
@@ -12,6 +13,7 @@ import { PlayMode } from './modes/play.ts';
 import { SpectateMode } from './modes/spectate.ts';
 import { StudyMode } from './modes/study.ts';
 import type { EmulatorDriver } from './emulate.ts';
+import { normaliseCode } from '../relay/protocol.ts';
 
 const params = new URLSearchParams(location.search);
 const flag = (name: string): boolean => ['1', 'true', 'yes'].includes((params.get(name) ?? '').toLowerCase());
@@ -19,7 +21,9 @@ const $ = <T extends HTMLElement>(id: string): T | null => document.getElementBy
 
 async function main(): Promise<void> {
   let emulator: EmulatorDriver | null = null;
-  const spectator = flag('spectator');
+  const spectatorParam = params.get('spectator');
+  const spectatorCode = normaliseCode(spectatorParam);
+  const spectator = flag('spectator') || !!spectatorCode;
   if (flag('emulate') && !spectator) {
     const { installEmulator, EmulatorDriver, EMULATOR_HELP } = await import('./emulate.ts');
     const device = installEmulator();
@@ -37,7 +41,7 @@ async function main(): Promise<void> {
   const study = play && flag('study')
     ? new StudyMode(core, play, { configUrl: params.get('config'), participant: participant === null ? null : Number(participant) })
     : null;
-  const mode = study ?? play ?? new SpectateMode(core);
+  const mode = study ?? play ?? new SpectateMode(core, spectatorCode);
   // Test hooks: the live state object and read-only views, plus the two recovery hooks.
   (window as unknown as { __coolmoves: unknown }).__coolmoves = {
     state: core.state,

@@ -1,5 +1,5 @@
 // Builds the app once with Vite's JS API into a temp outDir and serves it with `vite preview` on a
-// free port; the URL reaches the test files through Vitest's provide/inject.
+// free port, relay included; the URL reaches the test files through Vitest's provide/inject.
 import { build, preview, type PreviewServer } from 'vite';
 import { mkdtempSync, rmSync } from 'node:fs';
 import { createServer } from 'node:net';
@@ -26,6 +26,9 @@ export default async function setup(project: TestProject): Promise<() => Promise
   const t0 = Date.now();
   await build({ root, configFile: join(root, 'vite.config.ts'), logLevel: 'warn', build: { outDir, emptyOutDir: true } });
   const port = await freePort();
+  // The relay (src/relay/) is mounted on this preview server by vite.config.ts's plugin, as on every
+  // server that serves the page; its test hook (POST /relay/_test/restart) is on for relay.e2e.ts.
+  process.env.COOLMOVES_RELAY_TEST_HOOKS = '1';
   const server: PreviewServer = await preview({
     root, configFile: join(root, 'vite.config.ts'), logLevel: 'warn',
     build: { outDir }, preview: { host: '127.0.0.1', port, strictPort: true, open: false },

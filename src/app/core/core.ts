@@ -85,7 +85,7 @@ export class Core {
     }
     mode.afterFrame?.(ctx);
 
-    if (!xrFrame) this.stage.orbit.update();
+    if (!xrFrame && this.stage.orbit.enabled) this.stage.orbit.update();
     if (this.state.mode !== 'xr') this.rate.tick(timeMs);
     this.state.fps = this.rate.hz;
     this.stage.bagSwing.step(ctx.dt);

@@ -14,6 +14,7 @@ import {
 } from '../settings.ts';
 import { BroadcastTransport } from '../broadcast.ts';
 import { StreamSink } from '../stream-out.ts';
+import { RelaySender } from '../relay-client.ts';
 import { ClipSource } from '../sources/clip.ts';
 import { LiveSource } from '../sources/live.ts';
 import { rayFromPose, XrSessionSource } from '../sources/xr-session.ts';
@@ -44,6 +45,8 @@ export class PlayMode implements Mode {
   readonly sinks: FrameSink[];
   /** The stream to spectators (and, through its transports, the relay). */
   readonly stream: StreamSink;
+  /** The relay room spectators join by its code (src/relay/). */
+  readonly relay: RelaySender;
   /** Rows other features add to the panel (see PanelRow); redrawn by panelDirty(). */
   readonly panelRows: PanelRow[] = [];
   /** Handlers for panel ids by prefix, tried before the built-in ones (e.g. 'relay:' → the relay's). */
@@ -66,7 +69,9 @@ export class PlayMode implements Mode {
     this.clip = new ClipSource(() => this.settings.height);
     this.live = new LiveSource(this.engine, this.ik, this.settings, core.state, this.clip);
     this.live.onInput = (input) => this.watchTPose(input);
-    this.stream = new StreamSink([new BroadcastTransport()]);
+    this.relay = new RelaySender();
+    this.relay.onChange = () => this.panelDirty();
+    this.stream = new StreamSink([this.relay, new BroadcastTransport()]);
     this.sinks = [core.avatars, core.room, this.stream];
     this.engine.on('status', (s) => this.onEngineStatus(s));
     this.engine.on('error', (s) => this.onEngineError(s));
@@ -338,9 +343,19 @@ export class PlayMode implements Mode {
     else if (s.state === 'loading') out.push({ text: `Engine loading${this.settings.database ? ` ${this.settings.database}` : ''}…`, tone: 'info' });
     else if (s.state === 'error') out.push({ text: `Engine error: ${s.error?.code ?? ''}`, tone: 'error' });
     else out.push({ text: 'Engine idle', tone: 'info' });
+    out.push(this.relayLine());
     const m = this.core.messages.line();
     if (m) out.push(m);
     return out;
+  }
+
+  /** The room code to give a spectator, and how many watch. */
+  private relayLine(): StatusLine {
+    const r = this.relay;
+    if (r.state === 'open' && r.room) {
+      return { text: `Spectate: room ${r.room} — open ${location.host}/?spectator=${r.room}${r.spectators ? ` · ${r.spectators} watching` : ''}`, tone: 'ok' };
+    }
+    return { text: r.state === 'connecting' ? 'Spectator relay: connecting…' : 'Spectator relay unreachable; retrying', tone: 'info' };
   }
 
   /**
@@ -401,6 +416,7 @@ export class PlayMode implements Mode {
       /** The Worker's latest pose as it arrived, before the arm re-solve. */
       poses: { worker: l ? Array.from(l.pose) : null },
       input: Array.from(inp),
+      relay: { state: this.relay.state, room: this.relay.room, spectators: this.relay.spectators, reconnects: this.relay.reconnects, sent: this.relay.sent, dropped: this.relay.dropped },
       wristTargets: {
         left: inp[IN_LEFT_TRACKED] ? three(inp, IN_LEFT_POS) : null,
         right: inp[IN_RIGHT_TRACKED] ? three(inp, IN_RIGHT_POS) : null,
