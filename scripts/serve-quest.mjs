@@ -14,6 +14,7 @@
 //
 // It prints the URL for every non-internal IPv4 address with a QR code (the Quest's browser can't
 // scan one, but a phone can, and the code doubles as an easy-to-read copy of the address).
+// The spectator relay (src/relay/) rides on the same HTTPS server (vite.config.ts's plugin): wss:// on the page's origin.
 import { build, createServer, preview } from 'vite';
 import basicSsl from '@vitejs/plugin-basic-ssl';
 import QRCode from 'qrcode';
@@ -60,7 +61,7 @@ for (const ip of ips) {
   console.log(`  ${url}`);
   console.log(await QRCode.toString(url, { type: 'terminal', small: true }));
 }
-console.log(`  local: https://localhost:${actualPort}/   spectator tab: add ?spectator=1   emulated headset: ?emulate=1\n`);
+console.log(`  local: https://localhost:${actualPort}/   spectators: the headset's panel shows a room code → open /?spectator=CODE on any device (or /?spectator=1 for the list)   emulated headset: ?emulate=1\n`);
 
 const stop = async () => { await server.close(); process.exit(0); };
 process.on('SIGINT', stop);

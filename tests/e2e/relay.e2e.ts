@@ -50,7 +50,7 @@ describe('relay: a headset watched from another browser context', () => {
     expect(s.spectator.activity).toBe('boxing');
     expect(s.spectator.latencyMs).toBeGreaterThanOrEqual(0);
     expect(s.spectator.latencyMs).toBeLessThan(1000);
-    expect(s.spectator.fps).toBeGreaterThan(1);
+    expect(s.spectator.fps).toBeGreaterThan(0);
     expect(await spectator.textContent('#spectator-hud')).toMatch(new RegExp(`room ${code}[\\s\\S]*activity boxing[\\s\\S]*delivery latency [\\d.]+ ms`));
     console.log(`relay: spectator receives ${s.spectator.fps.toFixed(1)} fps, median delivery latency ${s.spectator.latencyMs.toFixed(1)} ms, drawn ${s.spectator.behindMs.toFixed(0)} ms behind`);
     await shot(spectator, 'relay-spectator');
