@@ -162,8 +162,8 @@ describe('relay: limits', () => {
     await until(() => !!welcome(s));
     for (let i = 0; i < 100; i++) sender.ws.send(frame(i));
     await until(() => relay.stats.framesIn + relay.stats.rateLimited === 100);
-    expect(relay.stats.rateLimited).toBeGreaterThan(50); // a burst of 10, refilled at 30/s
-    expect(relay.stats.framesIn).toBeLessThan(30);
+    expect(relay.stats.rateLimited).toBeGreaterThan(60); // a burst of one second's worth (30), refilled at 30/s
+    expect(relay.stats.framesIn).toBeLessThan(40);
   });
 
   it('a spectator whose socket backs up is skipped (dropped, counted); the sender is not held up', async () => {

@@ -89,6 +89,9 @@ describe('stream frames', () => {
     const before = a.slice();
     stampSentAt(a, 42.5);
     expect(readSentAt(a)).toBe(42.5);
+    enc.stamp(43.25);
+    expect(readSentAt(a)).toBe(43.25);
+    stampSentAt(a, 42.5);
     let changed = 0;
     for (let i = 0; i < a.length; i++) if (a[i] !== before[i]) changed++;
     expect(changed).toBeGreaterThan(0);

@@ -2,7 +2,7 @@
 // float32 poses, no allocation) and offered to every transport — the relay's WebSocket, the same-browser
 // BroadcastChannel. A transport decides for itself whether to send (someone listening, rate, a socket
 // that is backing up); nothing here ever waits, so the headset's frame loop never stalls on the network.
-import { encodeEvent, FrameEncoder, stampSentAt, type StreamEvent } from '../stream/format.ts';
+import { encodeEvent, FrameEncoder, type StreamEvent } from '../stream/format.ts';
 import type { StreamFrame } from '../stream/frame.ts';
 import type { FrameContext, FrameSink } from './core/types.ts';
 
@@ -30,7 +30,7 @@ export class StreamSink implements FrameSink {
     for (const t of this.transports) {
       if (!t.wantsFrame(ctx.now)) continue;
       if (!bytes) { bytes = this.encoder.encode(frame); this.frames++; }
-      stampSentAt(bytes, t.clock(ctx.now));
+      this.encoder.stamp(t.clock(ctx.now));
       t.sendFrame(bytes);
     }
   }

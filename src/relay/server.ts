@@ -33,7 +33,10 @@ export interface RelayLimits {
   maxPayloadBytes: number;
   /** Text (control) messages larger than this are dropped. */
   maxControlBytes: number;
-  /** Records per second per connection (token bucket; the burst is a third of a second's worth). */
+  /**
+   * Records per second per connection: a token bucket holding one second's worth, so a backlog that Wi-Fi
+   * or a stalled frame loop delivers at once still passes while a sustained flood does not.
+   */
   maxRecordsPerSecond: number;
   /** A spectator whose socket holds more than this unsent is skipped for frames until it drains. */
   maxBufferedBytes: number;
@@ -351,7 +354,7 @@ export class Relay {
     return true;
   }
 
-  private burst(): number { return Math.max(1, Math.ceil(this.limits.maxRecordsPerSecond / 3)); }
+  private burst(): number { return Math.max(1, Math.ceil(this.limits.maxRecordsPerSecond)); }
 
   private send(c: Client, m: RelayToClient): void {
     if (c.ws.readyState === WebSocket.OPEN) c.ws.send(JSON.stringify(m));

@@ -115,6 +115,8 @@ export class FrameEncoder {
     this.dv = view(this.bytes);
   }
   encode(f: StreamFrame): Uint8Array { writeFrame(this.dv, f, this.encoding); return this.bytes; }
+  /** Rewrites the last encoded frame's sentAt (stampSentAt without a DataView per call). */
+  stamp(ms: number): void { this.dv.setFloat64(F_SENT, ms, true); }
 }
 
 /** Encodes a frame into a new buffer (tests, tools); the app uses FrameEncoder. */
