@@ -56,6 +56,13 @@ describe('relay: a headset watched from another browser context', () => {
     await shot(spectator, 'relay-spectator');
   });
 
+  it('?spectator=1 lists the live room with its activity, linking to ?spectator=CODE', async () => {
+    const lobby = await openPage(await browser.newContext({ viewport: VIEWPORT }), `${inject('baseURL')}?spectator=1&aa=0`, log, 'lobby');
+    await lobby.waitForSelector(`#room-list a[href="?spectator=${code}"]`, { timeout: 30_000 });
+    expect(await lobby.textContent(`#room-list a[href="?spectator=${code}"]`)).toMatch(new RegExp(`${code} · boxing · 1 watching`));
+    await lobby.context().close();
+  });
+
   it('the participant\'s view puts the spectator\'s camera at the headset\'s eyes', async () => {
     await spectator.click('#participant-view');
     await waitFor(spectator, (s) => s.spectator.participantView === true);
