@@ -9,6 +9,7 @@
 // first through a bare `ws` broadcast server (no checks, no limits) in the same run: the ratios say
 // what the relay's checks cost on this machine, however busy it is.
 import { fork } from 'node:child_process';
+import { cpus, loadavg } from 'node:os';
 import { createServer } from 'node:http';
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { dirname, resolve } from 'node:path';
@@ -204,6 +205,7 @@ async function runPhase(kind: ServerKind, args: Args, seconds: number): Promise<
 
 async function main(): Promise<void> {
   const args = parseArgs(process.argv.slice(2));
+  const loadStart = loadavg()[0];
   console.log(`relay bench: 1 sender at ${args.rate} Hz → ${args.spectators} spectators; baseline (bare ws broadcast) ${args.baselineSeconds} s, then the relay ${args.seconds} s with ${args.hostile} hostile messages`);
   const baseline = await runPhase('baseline', { ...args, hostile: 0 }, args.baselineSeconds);
   console.log(`  baseline: ${baseline.delivered}/${baseline.sent * args.spectators} delivered, p50 ${baseline.p50LatencyMs} ms, p99 ${baseline.p99LatencyMs} ms`);
@@ -227,10 +229,12 @@ async function main(): Promise<void> {
       allDelivered: relay.delivered === expected, p99Within30ms: relay.p99LatencyMs <= 30,
       rssGrowthWithin20MB: relay.rssGrowthMB <= 20, hostileAllRejected: s.malformed + s.oversized === relay.hostileSent,
     },
-    node: process.version, note: 'loopback; the relay in a child process, clients in this one; the machine may be shared',
+    node: process.version, machine: { cpus: cpus().length, loadAverage1mStart: round(loadStart), loadAverage1mEnd: round(loadavg()[0]) },
+    note: 'loopback; the relay in a child process, clients in this one; the machine may be shared (see machine.loadAverage)',
   };
   console.log(`  relay:    ${result.delivered}/${expected} delivered (${result.dropped} dropped, ${result.outOfOrder} out of order), p50 ${result.p50LatencyMs} ms, p99 ${result.p99LatencyMs} ms (×${result.ratios.p99} the baseline's), RSS +${result.rssGrowthMB} MB`);
   console.log(`  hostile:  ${result.malformedRejected} of ${relay.hostileSent} rejected (malformed ${s.malformed}, oversized ${s.oversized})`);
+  console.log(`  machine:  ${result.machine.cpus} CPUs, 1-min load average ${result.machine.loadAverage1mStart} → ${result.machine.loadAverage1mEnd}`);
   console.log(`  targets:  ${Object.entries(result.targets).map(([k, v]) => `${k} ${v ? 'met' : 'MISSED'}`).join(', ')}`);
   if (args.json) { mkdirSync(dirname(resolve(args.json)), { recursive: true }); writeFileSync(args.json, JSON.stringify(result, null, 2) + '\n'); }
 }

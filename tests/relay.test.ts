@@ -178,6 +178,7 @@ describe('relay: limits', () => {
     await until(() => relay.stats.framesIn === n, 20000); // the sender was never held up
     await until(() => relay.stats.delivered + relay.stats.dropped === 2 * n, 20000);
     // Every frame was either sent or dropped, per spectator; the paused one's were dropped once its buffer filled.
+    console.log(`backpressure: ${relay.stats.dropped} of ${n} frames to the paused spectator dropped`);
     expect(relay.stats.dropped).toBeGreaterThan(0);
     (slow.ws as any)._socket.resume();
     await until(() => slow.binary.length + fast.binary.length === relay.stats.delivered, 20000);
