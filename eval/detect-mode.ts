@@ -60,10 +60,12 @@ export function detectionTable(d: DetectionResult): string {
 }
 
 export function fallbackTable(f: FallbackResult): string {
-  const L = [`\nFallback (threshold ${f.threshold}) — share of frames on the IK pose; freeCm CoolMoves / fair IK`];
-  L.push(`${'replayed → searched'.padEnd(28)}${'frames'.padStart(8)}${'fallback'.padStart(10)}${'CM'.padStart(8)}${'IK'.padStart(8)}`);
-  for (const r of f.pairs) L.push(`${`${r.replayed} → ${r.searched}`.padEnd(28)}${String(r.frames).padStart(8)}${pct(r.fallbackShare).padStart(10)}${r.freeCm.toFixed(2).padStart(8)}${r.ikFreeCm.toFixed(2).padStart(8)}`);
-  L.push(`in-activity: ${pct(f.inActivity.fallbackShare)} of ${f.inActivity.frames} frames; out-of-activity: ${pct(f.outOfActivity.fallbackShare)} of ${f.outOfActivity.frames} frames, freeCm ${f.outOfActivity.freeCm.toFixed(2)} vs fair IK ${f.outOfActivity.ikFreeCm.toFixed(2)}`);
+  const L = [`\nFallback (threshold ${f.threshold}; guard = the detector names another activity) — share of frames on the IK pose; freeCm`];
+  L.push(`${'replayed → searched'.padEnd(26)}${'frames'.padStart(8)}${'thresh'.padStart(9)}${'+guard'.padStart(9)}${'CM thr'.padStart(8)}${'CM+g'.padStart(8)}${'IK'.padStart(8)}`);
+  for (const r of f.pairs) L.push(`${`${r.replayed} → ${r.searched}`.padEnd(26)}${String(r.frames).padStart(8)}${pct(r.thresholdShare).padStart(9)}${pct(r.fallbackShare).padStart(9)}${r.thresholdFreeCm.toFixed(2).padStart(8)}${r.freeCm.toFixed(2).padStart(8)}${r.ikFreeCm.toFixed(2).padStart(8)}`);
+  for (const [name, s] of [['in-activity', f.inActivity], ['out-of-activity', f.outOfActivity]] as const) {
+    L.push(`${name}: fallback ${pct(s.thresholdShare)} (threshold) / ${pct(s.fallbackShare)} (with guard) of ${s.frames} frames; freeCm ${s.thresholdFreeCm.toFixed(2)} / ${s.freeCm.toFixed(2)} vs IK ${s.ikFreeCm.toFixed(2)}`);
+  }
   return L.join('\n');
 }
 

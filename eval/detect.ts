@@ -57,6 +57,8 @@ export interface DetectionOptions {
   external?: ExternalTrials[];
   params?: SessionParams;
   detector?: Partial<DetectorParams>;
+  /** The detector's shared scale (default: pooled over the databases). */
+  scale?: Float32Array;
   /** Turns a recording's input into what a device would deliver (the eval's device input model). */
   deviceInput?: (rec: Recording, seed: number) => Recording;
   /** Keeps only the held-out segments it accepts (a tuning split). */
@@ -74,7 +76,7 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
   const dbs = opts.databases;
   const names = dbs.map((d) => d.activity);
   const sessions: EngineSession[] = dbs.map((d) => createEngine(d.db, { params: opts.params }));
-  const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })), { detector: opts.detector });
+  const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })), { detector: opts.detector, scale: opts.scale });
   const n = dbs.length;
   const confusion = names.map(() => new Array<number>(n).fill(0));
   const trials: DetectionTrial[] = [];

@@ -2,12 +2,14 @@
 // (cross-trial folds) replayed against every activity database — their own (in-activity: the fallback
 // should be rare) and each other one (out-of-activity: a boxer against the running database is "unlike
 // every window", and the avatar should go over to the one-to-one IK pose). Reports, per pair, the share of
-// frames on which the fallback has taken over (fallback > 0.5), and freeCm of CoolMoves and of the IK
-// baseline on the same frames.
+// frames on which the fallback has taken over (past half-way to the IK pose) — by the distance threshold
+// alone, and by the threshold with the out-of-activity guard (src/engine/guard.ts) — and freeCm of
+// CoolMoves either way and of the IK pose on the same frames.
 import { createEngine, type SessionParams } from '../src/engine/session.ts';
 import { DEFAULT_ACCENT_PARAMS } from '../src/engine/accentuate.ts';
-import { IkSolver } from '../src/engine/ik/index.ts';
-import { INPUT_FLOATS } from '../src/engine/types.ts';
+import { INPUT_FLOATS, IN_TIME } from '../src/engine/types.ts';
+import { AutoSolver } from '../src/engine/auto.ts';
+import { OutOfActivityGuard } from '../src/engine/guard.ts';
 import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { crossTrialFolds, type Fold, type Segment } from './folds.ts';
 import { recordSegment, type Recording } from './replay.ts';
@@ -17,13 +19,17 @@ export interface FallbackPair {
   replayed: string;
   searched: string;
   frames: number;
-  /** Share of frames with the fallback past half-way to the IK pose. */
+  /** Share of frames the engine's own fallback (nothing within the threshold) is past half-way to IK. */
+  thresholdShare: number;
+  /** Share of frames the threshold or the out-of-activity guard (guard.ts) is past half-way to IK. */
   fallbackShare: number;
+  /** freeCm of CoolMoves with the threshold alone, with threshold and guard, and of the IK pose. */
+  thresholdFreeCm: number;
   freeCm: number;
   ikFreeCm: number;
 }
 
-export interface FallbackSummary { frames: number; fallbackShare: number; freeCm: number; ikFreeCm: number }
+export interface FallbackSummary { frames: number; thresholdShare: number; fallbackShare: number; thresholdFreeCm: number; freeCm: number; ikFreeCm: number }
 
 export interface FallbackResult {
   threshold: number;
@@ -47,55 +53,71 @@ const FREE = Array.from({ length: JOINT_COUNT }, (_, j) => j).filter((j) => j !=
 
 function freeError(p: Float32Array, q: Float32Array, o: number): number {
   let s = 0;
-  for (const j of FREE) s += Math.hypot(p[o + 3 * j] - q[o + 3 * j], p[o + 3 * j + 1] - q[o + 3 * j + 1], p[o + 3 * j + 2] - q[o + 3 * j + 2]);
+  for (const j of FREE) s += Math.hypot(p[j * 3] - q[o + 3 * j], p[j * 3 + 1] - q[o + 3 * j + 1], p[j * 3 + 2] - q[o + 3 * j + 2]);
   return s / FREE.length;
 }
 
+/**
+ * Every activity's held-out trials against every activity database, once per frame through one Auto over
+ * all of them (the replayed activity's engine leaves the trial out): the output with database B chosen is
+ * B's engine's pose (its threshold fallback inside), and that pose guarded (B chosen, the detector naming
+ * another activity glides it to the IK pose).
+ */
 export function runFallback(opts: FallbackOptions): FallbackResult {
   const dbs = opts.databases;
   const threshold = opts.params?.threshold ?? DEFAULT_ACCENT_PARAMS.threshold;
-  const engines = dbs.map((d) => createEngine(d.db, { params: opts.params }));
-  const ik = new IkSolver();
+  const sessions = dbs.map((d) => createEngine(d.db, { params: opts.params }));
+  const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })));
+  const guards = dbs.map(() => new OutOfActivityGuard());
   const pairs: FallbackPair[] = [];
+  const shown = new Float32Array(POSE_FLOATS), guarded = new Float32Array(POSE_FLOATS);
   let seed = 1;
   for (const [ai, A] of dbs.entries()) {
-    const acc = dbs.map(() => ({ frames: 0, fell: 0, cm: 0, ik: 0 }));
+    const acc = dbs.map(() => ({ frames: 0, thr: 0, fell: 0, cmThr: 0, cm: 0, ik: 0 }));
     for (const fold of crossTrialFolds(A.db)) {
       const body = userBody(A.db, fold.subject);
+      sessions[ai].keepWindows(fold.keep);
+      auto.setBody(body);
       for (const seg of fold.segments) {
         if (opts.segmentFilter && !opts.segmentFilter(A, fold, seg)) continue;
         const cap = opts.maxFramesPerSegment;
         let rec = recordSegment(A.db, cap ? { ...seg, end: Math.min(seg.end, seg.start + cap) } : seg);
         if (opts.deviceInput) rec = opts.deviceInput(rec, seed++);
-        const cm = new Float32Array(rec.frames * POSE_FLOATS), ref = new Float32Array(rec.frames * POSE_FLOATS);
-        ik.setBody(body); ik.reset();
-        for (let t = 0; t < rec.frames; t++) ik.solve(rec.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS), ref.subarray(t * POSE_FLOATS, (t + 1) * POSE_FLOATS));
-        for (const [bi, e] of engines.entries()) {
-          if (ai === bi) e.keepWindows(fold.keep);
-          e.setBody(body); e.reset();
-          const a = acc[bi];
-          for (let t = 0; t < rec.frames; t++) {
-            e.solve(rec.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS), cm.subarray(t * POSE_FLOATS, (t + 1) * POSE_FLOATS));
-            if (e.accentuator.fallback > 0.5) a.fell++;
-            a.cm += freeError(cm, rec.truth, t * POSE_FLOATS);
-            a.ik += freeError(ref, rec.truth, t * POSE_FLOATS);
+        auto.reset();
+        for (const g of guards) g.reset();
+        for (let t = 0; t < rec.frames; t++) {
+          const input = rec.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS);
+          auto.solve(input, shown);
+          const d = auto.detector.chosen, o = t * POSE_FLOATS;
+          for (let b = 0; b < dbs.length; b++) {
+            const e = sessions[b].accentuator, g = guards[b], a = acc[b];
+            g.update(d >= 0 && d !== b, input[IN_TIME]);
+            g.mix(auto.poses[b], e.ik, guarded);
+            if (e.fallback > 0.5) a.thr++;
+            if (e.fallback > 0.5 || g.weight > 0.5) a.fell++;
+            a.cmThr += freeError(auto.poses[b], rec.truth, o);
+            a.cm += freeError(guarded, rec.truth, o);
+            a.ik += freeError(e.ik, rec.truth, o);
+            a.frames++;
           }
-          a.frames += rec.frames;
-          if (ai === bi) e.keepWindows(null);
         }
       }
+      sessions[ai].keepWindows(null);
     }
     for (const [bi, a] of acc.entries()) {
       if (a.frames === 0) continue;
-      const p = { replayed: A.activity, searched: dbs[bi].activity, frames: a.frames, fallbackShare: a.fell / a.frames, freeCm: (100 * a.cm) / a.frames, ikFreeCm: (100 * a.ik) / a.frames };
+      const p: FallbackPair = {
+        replayed: A.activity, searched: dbs[bi].activity, frames: a.frames, thresholdShare: a.thr / a.frames, fallbackShare: a.fell / a.frames,
+        thresholdFreeCm: (100 * a.cmThr) / a.frames, freeCm: (100 * a.cm) / a.frames, ikFreeCm: (100 * a.ik) / a.frames,
+      };
       pairs.push(p);
-      opts.log?.(`fallback: ${p.replayed} → ${p.searched}: ${(100 * p.fallbackShare).toFixed(1)} % of ${p.frames} frames, freeCm ${p.freeCm.toFixed(2)} (IK ${p.ikFreeCm.toFixed(2)})`);
+      opts.log?.(`fallback: ${p.replayed} → ${p.searched}: threshold ${(100 * p.thresholdShare).toFixed(1)} %, with guard ${(100 * p.fallbackShare).toFixed(1)} % of ${p.frames} frames; freeCm ${p.thresholdFreeCm.toFixed(2)} / ${p.freeCm.toFixed(2)} (IK ${p.ikFreeCm.toFixed(2)})`);
     }
   }
   const sum = (ps: FallbackPair[]): FallbackSummary => {
     const frames = ps.reduce((n, p) => n + p.frames, 0);
     const w = (f: (p: FallbackPair) => number) => (frames > 0 ? ps.reduce((s, p) => s + f(p) * p.frames, 0) / frames : 0);
-    return { frames, fallbackShare: w((p) => p.fallbackShare), freeCm: w((p) => p.freeCm), ikFreeCm: w((p) => p.ikFreeCm) };
+    return { frames, thresholdShare: w((p) => p.thresholdShare), fallbackShare: w((p) => p.fallbackShare), thresholdFreeCm: w((p) => p.thresholdFreeCm), freeCm: w((p) => p.freeCm), ikFreeCm: w((p) => p.ikFreeCm) };
   };
   return { threshold, pairs, inActivity: sum(pairs.filter((p) => p.replayed === p.searched)), outOfActivity: sum(pairs.filter((p) => p.replayed !== p.searched)) };
 }

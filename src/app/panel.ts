@@ -4,7 +4,7 @@
 // turned into canvas pixels, tested against the item rectangles of the last layout.
 import * as THREE from 'three';
 import type { DbEntry, Settings } from './settings.ts';
-import { attributionLine, needsAttribution } from './settings.ts';
+import { attributionLine, AUTO, needsAttribution, SLIDERS, type SliderId } from './settings.ts';
 
 export type PanelHand = 'left' | 'right' | 'mouse';
 
@@ -52,7 +52,7 @@ export interface PanelHit {
   distance: number;
 }
 
-const PX_W = 800, PX_H = 1280;
+const PX_W = 800, PX_H = 1440;
 const STYLE_COLS = 3;
 export const HOVER_COLORS: Record<PanelHand, string> = { left: '#4fd6ff', right: '#ffd54f', mouse: '#ff9de2' };
 
@@ -186,6 +186,8 @@ function layout(view: PanelView): PanelItem[] {
   const current = view.databases.find((d) => d.name === s.database);
   const activities: Array<[string, string, boolean]> = view.databases
     .filter((d) => d.kind === 'activity').map((d) => [`db:${d.name}`, d.name, s.database === d.name]);
+  // Auto: the detector chooses among every activity database (shown when there are two or more).
+  if (activities.length > 1) activities.unshift([`db:${AUTO}`, 'Auto', s.database === AUTO]);
   for (const fam of styleFamilies(view.databases)) {
     activities.push([`family:${fam}`, fam, current?.kind === 'style' && current.activity === fam]);
   }
@@ -204,7 +206,14 @@ function layout(view: PanelView): PanelItem[] {
   row(y, 64, [['toggle:legs', 'Legs', s.legs], ['toggle:mirror', 'Mirror', s.mirror], ['toggle:debug', 'Debug', s.debug]]);
   y += 64 + 56;
   items.push({ id: 'slider:strength', label: 'strength', x: M, y, w: W, h: 56, kind: 'slider', active: false, enabled: true });
-  y += 56 + 24;
+  y += 56 + 56;
+  const half = (W - 40) / 2;
+  items.push({ id: 'slider:exaggeration', label: 'exaggeration', x: M, y, w: half, h: 56, kind: 'slider', active: false, enabled: true });
+  items.push({ id: 'slider:crossfade', label: 'crossfade', x: M + half + 40, y, w: half, h: 56, kind: 'slider', active: false, enabled: true });
+  y += 56 + 20;
+  row(y, 56, [['toggle:seated', 'Seated', s.seated], ['toggle:travel', s.seatedTravel === 'area' ? 'Run in area' : 'On the spot', s.seatedTravel === 'area'],
+    ['calibrate:seated', 'Sit, press', false], ['toggle:mood', 'Moods', s.autoMood]]);
+  y += 56 + 20;
   button('calibrate', 'Calibrate: stand straight, press, then hold a T-pose', M, y, W, 66, false);
   y += 66;
   for (const r of view.rows ?? []) {
@@ -245,17 +254,21 @@ function draw(ctx: CanvasRenderingContext2D, view: PanelView, status: StatusLine
   const styleItems = items.filter((i) => i.id.startsWith('db:') && view.databases.find((d) => `db:${d.name}` === i.id)?.kind === 'style');
   if (styleItems.length) label(`${s.family === 'run' ? 'Running' : s.family === 'walk' ? 'Walking' : s.family} style (Bandai-Namco)`, styleItems[0].y - 24);
   const av = first('avatars:'); if (av) label('Avatars  (CoolMoves blue, IK white)', av.y - 24);
-  const sl = first('slider:');
-  if (sl) label(`Accentuation strength  ${s.strength.toFixed(2)}`, sl.y - 24);
+  for (const it of items) {
+    if (it.kind !== 'slider') continue;
+    const sd = SLIDERS[it.id as SliderId];
+    if (sd) { ctx.textAlign = 'left'; ctx.font = '26px sans-serif'; ctx.fillStyle = '#9aa4b5'; ctx.fillText(sd.label(s), it.x, it.y - 24); }
+  }
 
   for (const it of items) {
     const hovered = (Object.keys(hover) as PanelHand[]).filter((h) => hover[h] === it.id);
     if (it.kind === 'slider') {
+      const v = Math.min(1, Math.max(0, SLIDERS[it.id as SliderId]?.get(s) ?? 0));
       ctx.fillStyle = '#2c3340';
       roundRect(ctx, it.x, it.y + it.h / 2 - 10, it.w, 20, 10); ctx.fill();
       ctx.fillStyle = '#2f74ff';
-      roundRect(ctx, it.x, it.y + it.h / 2 - 10, it.w * s.strength, 20, 10); ctx.fill();
-      ctx.beginPath(); ctx.arc(it.x + it.w * s.strength, it.y + it.h / 2, 24, 0, Math.PI * 2);
+      roundRect(ctx, it.x, it.y + it.h / 2 - 10, it.w * v, 20, 10); ctx.fill();
+      ctx.beginPath(); ctx.arc(it.x + it.w * v, it.y + it.h / 2, 24, 0, Math.PI * 2);
       ctx.fillStyle = '#ffffff'; ctx.fill();
     } else {
       ctx.fillStyle = !it.enabled ? '#20242c' : it.active ? '#2f74ff' : '#2c3340';

@@ -18,11 +18,36 @@ export interface Settings {
   /** Style family whose styles the panel lists (walk, run), and the style last chosen. */
   family: string;
   style: string;
+  /** Hand offsets from the shoulders are multiplied by this before both solvers (engine/exaggerate.ts), 1…2. */
+  exaggeration: number;
+  /** Seated running (engine/seated.ts): the avatar stands at the standing height while the user sits. */
+  seated: boolean;
+  /** Head joint height measured by the seated calibration (m); 0 = the head height when seated mode began. */
+  seatedHeadY: number;
+  /** Seated mode's avatar moves in a bounded area (a circle) or stays on the spot. */
+  seatedTravel: 'area' | 'spot';
+  /** Seconds the avatar crossfades when the style or activity changes (engine/crossfade.ts). */
+  crossfade: number;
+  /** Let the input-energy meter pick the tired or happy style (engine/energy.ts). */
+  autoMood: boolean;
 }
+
+/** The activity-list entry that lets the detector choose among every activity database (engine/auto.ts). */
+export const AUTO = 'auto';
 
 export const DEFAULT_SETTINGS: Settings = {
   database: null, avatars: 'both', legs: true, mirror: true, debug: false, strength: 1, height: 1.7, armSpan: 0, family: 'walk', style: 'normal',
+  exaggeration: 1, seated: false, seatedHeadY: 0, seatedTravel: 'area', crossfade: 0.5, autoMood: false,
 };
+
+/** The slider items: id → the setting's value as a 0…1 position, and back (rounded to the slider's step). */
+export const SLIDERS = {
+  'slider:strength': { get: (s: Settings) => s.strength, set: (s: Settings, u: number) => { s.strength = Math.round(u * 20) / 20; }, label: (s: Settings) => `Accentuation strength  ${s.strength.toFixed(2)}` },
+  'slider:exaggeration': { get: (s: Settings) => s.exaggeration - 1, set: (s: Settings, u: number) => { s.exaggeration = 1 + Math.round(u * 20) / 20; }, label: (s: Settings) => `Exaggeration  ${s.exaggeration.toFixed(2)}×` },
+  'slider:crossfade': { get: (s: Settings) => s.crossfade / 2, set: (s: Settings, u: number) => { s.crossfade = Math.round(u * 20) / 10; }, label: (s: Settings) => `Crossfade  ${s.crossfade.toFixed(1)} s` },
+} as const satisfies Record<string, { get: (s: Settings) => number; set: (s: Settings, u: number) => void; label: (s: Settings) => string }>;
+
+export type SliderId = keyof typeof SLIDERS;
 
 /** One entry of public/motiondb/index.json (docs/motiondb-format.md). */
 export interface DbEntry {

@@ -177,6 +177,8 @@ export class Accentuator implements PoseSolver {
   private readonly blended = new Float32Array(POSE_FLOATS);
   private readonly smoothed = new Float32Array(POSE_FLOATS);
   private readonly ikPose = new Float32Array(POSE_FLOATS);
+  /** The IK solver's pose of the last frame (the fallback's target; read-only). */
+  get ik(): Float32Array { return this.ikPose; }
   private readonly scratch = new Float32Array(POSE_FLOATS);
   private readonly lastGood = new Float32Array(POSE_FLOATS);
   private hasSmoothed = false;
@@ -273,8 +275,8 @@ export class Accentuator implements PoseSolver {
   get referenceHeight(): number { return this.refHeight; }
 
   /**
-   * For activity detection (detect.ts): per hand, the smallest distance over this frame's matches between
-   * the live window and the window matched, both raw features in body heights (the database's by its
+   * For activity detection (detect.ts): per hand, the mean distance over this frame's k matches between
+   * the live window and the windows matched, both raw features in body heights (the database's by its
    * reference height, the user's by theirs), divided per dimension by `scale` (81 floats, shared by every
    * database compared; a non-finite entry leaves that dimension out). out[at + h] is NaN for a hand without
    * matches. Same cost as a second look at the k matches; allocation-free.
@@ -289,7 +291,7 @@ export class Accentuator implements PoseSolver {
       const win: HandWindow = h === 0 ? live.left : live.right;
       const hand = h === 0 ? this.db.left : this.db.right;
       const d = hand.dims, feats = hand.features, off = hand.offset, sc = hand.scale;
-      let best = Infinity;
+      let mean = 0;
       for (let m = 0; m < n; m++) {
         const o = this.rows[h][m] * d;
         let sum = 0;
@@ -299,9 +301,9 @@ export class Accentuator implements PoseSolver {
           const e = (win.raw[i] * invUser - (feats[o + i] * si + off[i]) * invDb) / c;
           sum += e * e;
         }
-        if (sum < best) best = sum;
+        mean += Math.sqrt(sum) / n;
       }
-      out[at + h] = Math.sqrt(best);
+      out[at + h] = mean;
     }
   }
 

@@ -11,12 +11,15 @@ import { POSE_FLOATS } from './skeleton.ts';
 import type { EngineSession, SessionParams } from './session.ts';
 import { ActivityDetector, pooledScale, type DetectorParams } from './detect.ts';
 import { Crossfade, DEFAULT_CROSSFADE_SECONDS } from './crossfade.ts';
+import { OutOfActivityGuard } from './guard.ts';
 
 export interface AutoActivity { name: string; session: EngineSession }
 
 export interface AutoOptions {
   detector?: Partial<DetectorParams>;
   crossfadeSeconds?: number;
+  /** The detector's shared per-dimension scale (default: pooledScale of the databases). */
+  scale?: Float32Array;
 }
 
 export class AutoSolver implements PoseSolver {
@@ -27,18 +30,33 @@ export class AutoSolver implements PoseSolver {
   readonly poses: readonly Float32Array[];
   private readonly sources;
   private shown = -1;
+  /** −1: Auto chooses; else the activity the user chose, guarded (guard.ts). */
+  private locked = -1;
+  readonly guard = new OutOfActivityGuard();
 
   constructor(activities: readonly AutoActivity[], opts: AutoOptions = {}) {
     if (activities.length === 0) throw new Error('Auto needs at least one activity database');
     this.activities = activities;
     this.sources = activities.map((a) => a.session.accentuator);
-    this.detector = new ActivityDetector(activities.length, pooledScale(activities.map((a) => a.session.db)), opts.detector);
+    this.detector = new ActivityDetector(activities.length, opts.scale ?? pooledScale(activities.map((a) => a.session.db)), opts.detector);
     this.crossfade = new Crossfade(opts.crossfadeSeconds ?? DEFAULT_CROSSFADE_SECONDS);
     this.poses = activities.map(() => new Float32Array(POSE_FLOATS));
   }
 
   /** Index of the activity shown (0 until the detector has decided). */
   get chosen(): number { return this.shown < 0 ? 0 : this.shown; }
+
+  /**
+   * Shows activity `i` whatever the detector says, gliding to the IK pose while the detector names another
+   * activity (the out-of-activity fallback); −1 lets Auto choose again.
+   */
+  lock(i: number): void {
+    const next = i >= 0 && i < this.activities.length ? i : -1;
+    if (next === this.locked) return;
+    this.locked = next;
+    this.guard.reset();
+  }
+  get lockedActivity(): number { return this.locked; }
   get chosenName(): string { return this.activities[this.chosen].name; }
   /** The chosen engine's last match weight. */
   get matchWeight(): number { return this.activities[this.chosen].session.matchWeight; }
@@ -47,18 +65,25 @@ export class AutoSolver implements PoseSolver {
   solve(input: Float64Array, out: Float32Array): void {
     for (let i = 0; i < this.activities.length; i++) this.activities[i].session.solve(input, this.poses[i]);
     this.detector.update(this.sources, input[IN_TIME]);
-    const c = this.detector.chosen < 0 ? 0 : this.detector.chosen;
+    const d = this.detector.chosen;
+    const c = this.locked >= 0 ? this.locked : d < 0 ? 0 : d;
     if (c !== this.shown) {
       if (this.shown >= 0) this.crossfade.begin();
       this.shown = c;
     }
-    this.crossfade.apply(this.poses[c], input[IN_TIME], out);
+    if (this.locked >= 0) {
+      this.guard.update(d >= 0 && d !== this.locked, input[IN_TIME]);
+      this.guard.mix(this.poses[c], this.activities[c].session.accentuator.ik, this.guarded);
+      this.crossfade.apply(this.guarded, input[IN_TIME], out);
+    } else this.crossfade.apply(this.poses[c], input[IN_TIME], out);
   }
+  private readonly guarded = new Float32Array(POSE_FLOATS);
 
   reset(): void {
     for (const a of this.activities) a.session.reset();
     this.detector.reset();
     this.crossfade.reset();
+    this.guard.reset();
     this.shown = -1;
   }
 

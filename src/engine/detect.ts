@@ -7,8 +7,9 @@
 // in that database's units and cannot be compared.
 //
 // The rule, per frame:
-//   d_a   = mean over the tracked hands of the nearest match's shared-metric distance in activity a
-//           (MISSING when a has no match);
+//   d_a   = mean over the tracked hands of the k matches' mean shared-metric distance in activity a
+//           (MISSING when a has no match; the mean over k, not the nearest one: held-out climbing and
+//           boxing trials were named right far more often so — a large database always has one near window);
 //   S_a  ← S_a + (d_a − S_a)(1 − e^(−dt/τ))      a sliding (exponential) window of τ seconds;
 //   the chosen activity changes to b = argmin S only once S_b < (1 − margin) · S_chosen has held for
 //   `hold` seconds (hysteresis: a close race never flickers).
@@ -19,7 +20,7 @@ import { referenceHeight } from './retarget.ts';
 import { FEATURE_DIMS } from './features.ts';
 
 export interface DetectionSource {
-  /** Per hand (out[at], out[at + 1]): this frame's nearest match's distance in the shared metric, NaN if none. */
+  /** Per hand (out[at], out[at + 1]): this frame's matches' mean distance in the shared metric, NaN if none. */
   matchDistanceIn(scale: Float32Array, out: Float64Array, at: number): void;
 }
 

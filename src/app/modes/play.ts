@@ -3,14 +3,15 @@
 // avatars, the room and the same-browser spectators. This mode owns the databases, the panel's controls,
 // the calibration, the session's start and end, and the debug overlay.
 import { EngineClient, type EngineStatus } from '../../worker/client.ts';
-import { IkSolver, TPoseSpanDetector } from '../../engine/ik/index.ts';
+import { IkSolver, StandingHeightEstimator, TPoseSpanDetector } from '../../engine/ik/index.ts';
+import { PROPORTIONS } from '../../engine/ik/proportions.ts';
 import { fetchMotionDatabase } from '../../engine/motiondb.ts';
 import { IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME } from '../../engine/types.ts';
 import { ClipReplay, chooseReplayClip } from '../demo.ts';
 import { chooseFrameRate, heightFromEyes } from '../xr-input.ts';
 import {
-  attributionLine, DEFAULT_SETTINGS, defaultDatabase, needsAttribution, parseIndex, prettyName,
-  type AvatarChoice, type DbEntry, type Settings,
+  attributionLine, AUTO, DEFAULT_SETTINGS, defaultDatabase, needsAttribution, parseIndex, prettyName, SLIDERS,
+  type AvatarChoice, type DbEntry, type Settings, type SliderId,
 } from '../settings.ts';
 import { BroadcastTransport } from '../broadcast.ts';
 import { StreamSink } from '../stream-out.ts';
@@ -56,6 +57,10 @@ export class PlayMode implements Mode {
   private readonly xr: XrSessionSource;
   private readonly clip: ClipSource;
   private readonly tpose = new TPoseSpanDetector();
+  /** The seated calibration: the head's height while the user sits still, looking ahead. */
+  private readonly seatedHead = new StandingHeightEstimator(90, 30);
+  private seatedCalibrating = false;
+  private moodCheckedAt = 0;
   private session: XRSession | null = null;
   private savedCamera = new THREE.Vector3();
   private savedTarget = new THREE.Vector3();
@@ -68,7 +73,7 @@ export class PlayMode implements Mode {
     this.xr = new XrSessionSource(core.stage, core.state, core.rate);
     this.clip = new ClipSource(() => this.settings.height);
     this.live = new LiveSource(this.engine, this.ik, this.settings, core.state, this.clip);
-    this.live.onInput = (input) => this.watchTPose(input);
+    this.live.onInput = (input) => { this.watchTPose(input); this.watchSeated(input); };
     this.relay = new RelaySender();
     this.relay.onChange = () => this.panelDirty();
     this.stream = new StreamSink([this.relay, new BroadcastTransport()]);
@@ -105,6 +110,17 @@ export class PlayMode implements Mode {
 
   afterFrame(ctx: FrameContext): void {
     if (this.settings.debug && ctx.now - this.debugShownAt > 250) { this.debugShownAt = ctx.now; this.showDebug(); }
+    if (this.settings.autoMood && ctx.now - this.moodCheckedAt > 500) { this.moodCheckedAt = ctx.now; this.followMood(); }
+  }
+
+  /** Moods on: in a walk or run style, the input-energy meter picks tired, happy or the user's own style. */
+  private followMood(): void {
+    const s = this.settings, entry = this.databases.find((d) => d.name === s.database);
+    if (!entry || entry.kind !== 'style') return;
+    const mood = this.live.energy.mood(entry.activity);
+    const style = mood === 'normal' ? s.style : mood;
+    const pick = this.databases.find((d) => d.kind === 'style' && d.activity === entry.activity && d.style === style);
+    if (pick && pick.name !== s.database) this.selectDatabase(pick.name, { keepStyle: true });
   }
 
   // ---- the XR session ----
@@ -208,12 +224,14 @@ export class PlayMode implements Mode {
 
   // ---- databases and the engine ----
 
-  selectDatabase(name: string): void {
+  /** `keepStyle`: the energy meter switched the style, so the user's own choice (settings.style) stays. */
+  selectDatabase(name: string, opts: { keepStyle?: boolean } = {}): void {
+    if (name === AUTO) { this.selectAuto(); return; }
     const entry = this.databases.find((d) => d.name === name);
     const engine = this.engine, state = this.core.state, msg = this.core.messages;
     if (!entry) return;
     this.settings.database = name;
-    if (entry.kind === 'style') { this.settings.family = entry.activity; if (entry.style) this.settings.style = entry.style; }
+    if (entry.kind === 'style') { this.settings.family = entry.activity; if (entry.style && !opts.keepStyle) this.settings.style = entry.style; }
     if (this.retry.timer) clearTimeout(this.retry.timer);
     if (this.retry.name !== name) this.retry = { name, attempt: 0, timer: 0 };
     this.retry.timer = 0;
@@ -267,6 +285,32 @@ export class PlayMode implements Mode {
     });
   }
 
+  /** Auto: the Worker loads every activity database and the detector chooses (engine/auto.ts). */
+  private selectAuto(): void {
+    const acts = this.databases.filter((d) => d.kind === 'activity');
+    const msg = this.core.messages, state = this.core.state;
+    if (acts.length === 0) return;
+    this.settings.database = AUTO;
+    if (this.retry.timer) clearTimeout(this.retry.timer);
+    const token = ++this.loadToken;
+    const urls = acts.map((d) => ({ name: d.activity, url: new URL(`${import.meta.env.BASE_URL}motiondb/${d.file}`, location.href).href }));
+    this.core.emit('database', { name: AUTO, kind: 'activity', activity: AUTO, style: null });
+    this.applySettings();
+    msg.set(`Loading Auto (${acts.map((d) => d.name).join(', ')})…`, 'info');
+    // Auto searches every database whole: on the desktop the replayed clip is not held out.
+    this.engine.exclude(null);
+    state.replayHeldOut = false;
+    this.engine.loadAuto(urls).then((r) => {
+      if (token !== this.loadToken) return;
+      msg.set('', 'ok');
+      msg.note(`loaded Auto: ${r.windows} windows over ${acts.length} activities in ${r.loadMs.toFixed(0)} ms`);
+      this.panelDirty();
+    }).catch((e: Error & { code?: string }) => {
+      if (token !== this.loadToken || e.code === 'superseded') return;
+      msg.set(`Auto did not load (${e.code ?? 'error'}): ${e.message}. IK avatar only.`, 'error');
+    });
+  }
+
   private onEngineStatus(s: EngineStatus): void {
     // A restarted Worker reloads its database by itself; once it is back, the crash message goes.
     if (s.state === 'ready' && this.core.state.message.startsWith('Engine worker')) {
@@ -303,6 +347,17 @@ export class PlayMode implements Mode {
     d.state = 'idle';
   }
 
+  /** The seated calibration, after its press: the seated head height once the head has been still. */
+  private watchSeated(input: Float64Array): void {
+    if (!this.seatedCalibrating) return;
+    this.seatedHead.push(input);
+    if (!this.seatedHead.ready) return;
+    this.seatedCalibrating = false;
+    this.settings.seatedHeadY = this.seatedHead.estimate() * PROPORTIONS.head[1];
+    this.core.messages.note(`seated head height ${this.settings.seatedHeadY.toFixed(2)} m (standing ${(PROPORTIONS.head[1] * this.settings.height).toFixed(2)} m)`);
+    this.applySettings();
+  }
+
   private applyBody(): void {
     const body = { height: this.settings.height, armSpan: this.settings.armSpan };
     this.ik.setBody(body);
@@ -318,13 +373,17 @@ export class PlayMode implements Mode {
     const entry = this.databases.find((d) => d.name === s.database);
     const boxing = !entry || entry.activity === 'boxing';
     for (const b of stage.bags) b.visible = boxing;
-    this.engine.setParams({ strength: s.strength });
+    // On the spot the user's head does not travel as the matched clips do: predict the legs in the body.
+    this.engine.setParams({ strength: s.strength, crossfadeSeconds: s.crossfade, smoothLegsInWorld: !(s.seated && s.seatedTravel === 'spot') });
+    this.live.exaggeration.set(s.exaggeration, s.height);
+    this.live.seated.set({ enabled: s.seated, seatedHeadY: s.seatedHeadY, height: s.height, travel: s.seatedTravel });
+    this.live.energy.setHeight(s.height);
     if (dom.debug) dom.debug.hidden = !s.debug || state.mode === 'xr';
     stage.debugLabel.mesh.visible = s.debug;
     if (!s.debug) stage.debugLabel.set('');
     if (dom.licence) dom.licence.textContent = entry && needsAttribution(entry) ? attributionLine(entry) : '';
     this.panelDirty();
-    const shown = { avatars: s.avatars, legs: s.legs, mirror: s.mirror, strength: s.strength };
+    const shown = { avatars: s.avatars, legs: s.legs, mirror: s.mirror, strength: s.strength, exaggeration: s.exaggeration, seated: s.seated, crossfade: s.crossfade };
     const json = JSON.stringify(shown);
     if (json !== this.lastSettings) { this.lastSettings = json; this.core.emit('settings', shown); }
   }
@@ -344,6 +403,9 @@ export class PlayMode implements Mode {
     else if (s.state === 'error') out.push({ text: `Engine error: ${s.error?.code ?? ''}`, tone: 'error' });
     else out.push({ text: 'Engine idle', tone: 'info' });
     out.push(this.relayLine());
+    const shownActivity = this.engine.latest?.activity;
+    if (s.state === 'ready' && this.settings.database === AUTO && shownActivity) out.push({ text: `Auto: ${shownActivity}`, tone: 'ok' });
+    if (this.settings.seated) out.push({ text: `Seated: avatar lifted ${this.live.seated.lift.toFixed(2)} m${this.settings.seatedHeadY > 0 ? '' : ' (not calibrated: the head height when seated mode began)'}`, tone: 'info' });
     const m = this.core.messages.line();
     if (m) out.push(m);
     return out;
@@ -376,7 +438,20 @@ export class PlayMode implements Mode {
     else if (id === 'toggle:legs') s.legs = !s.legs;
     else if (id === 'toggle:mirror') s.mirror = !s.mirror;
     else if (id === 'toggle:debug') s.debug = !s.debug;
-    else if (id === 'slider:strength') s.strength = Math.round(Math.min(1, Math.max(0, (u - 0.02) / 0.96)) * 20) / 20;
+    else if (id in SLIDERS) SLIDERS[id as SliderId].set(s, Math.min(1, Math.max(0, (u - 0.02) / 0.96)));
+    else if (id === 'toggle:seated') {
+      s.seated = !s.seated;
+      // Seated running needs a locomotion database: from another activity, switch to running.
+      const entry = this.databases.find((d) => d.name === s.database);
+      const locomotion = entry && (entry.kind === 'style' || entry.activity === 'running');
+      const running = this.databases.find((d) => d.kind === 'activity' && d.activity === 'running');
+      if (s.seated && !locomotion && running) { this.applySettings(); this.selectDatabase(running.name); return; }
+    } else if (id === 'toggle:travel') s.seatedTravel = s.seatedTravel === 'area' ? 'spot' : 'area';
+    else if (id === 'toggle:mood') s.autoMood = !s.autoMood;
+    else if (id === 'calibrate:seated') {
+      this.seatedHead.reset(); this.seatedCalibrating = true;
+      this.core.messages.note('seated calibration: sit still and look ahead');
+    }
     else if (id === 'calibrate') {
       s.height = Math.min(2.3, Math.max(1.0, heightFromEyes(this.live.input.eyeHeight)));
       this.applyBody();
@@ -412,7 +487,9 @@ export class PlayMode implements Mode {
       settings: { ...this.settings },
       engine: { ...s, error: s.error ? { ...s.error } : undefined },
       database: s.database ?? null,
-      latest: l ? { matchWeight: l.matchWeight, engineMs: l.engineMs, latencyMs: l.latencyMs, seq: l.seq } : null,
+      latest: l ? { matchWeight: l.matchWeight, matchSpeed: l.matchSpeed, activity: l.activity, engineMs: l.engineMs, latencyMs: l.latencyMs, seq: l.seq } : null,
+      seated: { lift: this.live.seated.lift, travelled: this.live.seated.travelled },
+      energy: this.live.energy.energy,
       /** The Worker's latest pose as it arrived, before the arm re-solve. */
       poses: { worker: l ? Array.from(l.pose) : null },
       input: Array.from(inp),

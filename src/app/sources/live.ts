@@ -1,5 +1,7 @@
 // The play mode's frame source: an input source (the XR session or a database clip) solved live.
-//   input → EngineClient.post() (the Worker; never waited for, latest pose wins)
+//   input → exaggeration and seated mapping (engine/exaggerate.ts, engine/seated.ts): both avatars get
+//           the same transformed frame, and the stream records it
+//         → EngineClient.post() (the Worker; never waited for, latest pose wins)
 //         → IkSolver.solve() on this thread, this frame (the white avatar)
 //         → the Worker's latest pose brought to this frame (arm-resolve.ts)
 //         → the StreamFrame, with the display flags the user chose (settings.ts)
@@ -7,6 +9,9 @@ import { EngineClient } from '../../worker/client.ts';
 import { createInputFrame, type PoseSolver } from '../../engine/types.ts';
 import { EngineState, FrameFlag, roundInputToStreamPrecision, type StreamFrame } from '../../stream/frame.ts';
 import { ArmResolver } from '../arm-resolve.ts';
+import { Exaggeration } from '../../engine/exaggerate.ts';
+import { SeatedMapping } from '../../engine/seated.ts';
+import { EnergyMeter } from '../../engine/energy.ts';
 import { frameIsFinite } from '../xr-input.ts';
 import type { Settings } from '../settings.ts';
 import type { FrameContext, FrameSource, InputSource, LiveState } from '../core/types.ts';
@@ -19,8 +24,12 @@ export class LiveSource implements FrameSource {
   input: InputSource;
   /** True while the input is a headset's (sets FrameFlag.Headset). */
   headset = false;
-  /** Called with every finite input frame before it is solved (the T-pose calibration watches it). */
+  /** Called with every finite input frame, as the user made it, before it is transformed and solved. */
   onInput: ((input: Float64Array) => void) | null = null;
+  readonly exaggeration = new Exaggeration();
+  readonly seated = new SeatedMapping();
+  /** The user's own hand energy (before exaggeration), for the automatic tired / happy styles. */
+  readonly energy = new EnergyMeter();
   readonly arms = new ArmResolver();
   /** This frame's input (the engine's input frame). */
   readonly inputFrame = createInputFrame();
@@ -33,7 +42,7 @@ export class LiveSource implements FrameSource {
   ) { this.input = input; }
 
   /** Forget the temporal state of both solvers and the re-solve (a new session, a new clip). */
-  reset(): void { this.ik.reset(); this.engine.reset(); this.arms.reset(); }
+  reset(): void { this.ik.reset(); this.engine.reset(); this.arms.reset(); this.seated.reset(); this.energy.reset(); }
 
   next(ctx: FrameContext, out: StreamFrame): boolean {
     const input = this.inputFrame;
@@ -41,7 +50,12 @@ export class LiveSource implements FrameSource {
     if (!frameIsFinite(input)) { this.state.nonFinitePoses++; return false; }
     roundInputToStreamPrecision(input);
     this.onInput?.(input);
+    this.energy.push(input);
     const engine = this.engine;
+    // Seated running moves at the pace of the clips matched last (the Worker reports it with each pose).
+    if (engine.latest) this.seated.setSpeed(engine.latest.matchSpeed);
+    this.exaggeration.apply(input, input);
+    this.seated.apply(input, input);
     engine.post(input, ctx.now);
     this.arms.remember(input);
     this.ik.solve(input, out.ik);
