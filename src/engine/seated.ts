@@ -38,11 +38,11 @@ export const DEFAULT_SEATED: SeatedParams = { enabled: false, seatedHeadY: 0, he
 
 /** Metres per second the lift may change: 0.5 m in half a second. */
 export const LIFT_RATE = 1;
-/** Frames further apart than this (s) do not advance the travel (a paused session). */
+/** A longer gap between frames (s) counts as this much (a paused session does not jump). */
 const MAX_DT = 0.1;
 
 // Slots of SeatedMapping.s.
-const S_LIFT = 0, S_PHI = 1, S_CX = 2, S_CZ = 3, S_T = 4, S_SPEED = 5, S_SEATED_Y = 6, S_YAW = 7, S_SLOTS = 8;
+const S_LIFT = 0, S_PHI = 1, S_CX = 2, S_CZ = 3, S_T = 4, S_SPEED = 5, S_START_Y = 6, S_YAW = 7, S_SLOTS = 8;
 
 export class SeatedMapping {
   private params: SeatedParams = { ...DEFAULT_SEATED };
@@ -63,7 +63,6 @@ export class SeatedMapping {
     if (!(q.areaSize > 0.5)) q.areaSize = 0.5;
     if (!(q.height > 0.5 && q.height < 2.6)) q.height = DEFAULT_SEATED.height;
     if (!(q.seatedHeadY >= 0)) q.seatedHeadY = 0;
-    this.s[S_SEATED_Y] = q.seatedHeadY;
     // A new session of seated running starts its path where the user sits now.
     if (q.enabled && !wasOn) { this.started = false; this.s[S_PHI] = 0; }
   }
@@ -79,13 +78,14 @@ export class SeatedMapping {
     const s = this.s, P = this.params;
     const t = input[IN_TIME];
     let dt = t - s[S_T];
-    if (!(dt > 0 && dt < MAX_DT)) dt = 0;
+    if (!(dt > 0)) dt = 0;
+    if (dt > MAX_DT) dt = MAX_DT;
     if (Number.isFinite(t)) s[S_T] = t;
     const hy = input[IN_HEAD_POS + 1];
     if (!Number.isFinite(hy)) return;
     if (P.enabled && !this.started) {
       this.started = true;
-      if (!(s[S_SEATED_Y] > 0)) s[S_SEATED_Y] = hy;
+      s[S_START_Y] = hy;
       const r = P.areaSize / 2;
       yawOfQuatAt(input, IN_HEAD_QUAT, s, S_YAW);
       const yaw = s[S_YAW] === s[S_YAW] ? s[S_YAW] : 0;
@@ -93,7 +93,8 @@ export class SeatedMapping {
       s[S_CX] = input[IN_HEAD_POS] - r * Math.cos(yaw);
       s[S_CZ] = input[IN_HEAD_POS + 2] + r * Math.sin(yaw);
     }
-    const target = P.enabled ? Math.max(0, PROPORTIONS.head[1] * P.height - s[S_SEATED_Y]) : 0;
+    const seatedY = P.seatedHeadY > 0 ? P.seatedHeadY : s[S_START_Y];
+    const target = P.enabled ? Math.max(0, PROPORTIONS.head[1] * P.height - seatedY) : 0;
     const step = LIFT_RATE * dt, d = target - s[S_LIFT];
     s[S_LIFT] += d > step ? step : d < -step ? -step : d;
     const lift = s[S_LIFT];

@@ -1,0 +1,147 @@
+// Section 5 features in the headset, end to end (IWER Quest 3): Auto chooses the activity from the
+// emulated controllers' motion — boxing while they punch, running once they swing like a runner's arms —
+// and seated mode keeps the avatar's head at the standing height while the emulated head is seated.
+// The motion is motion capture from the shipped databases, played on the emulated devices in real time
+// (a page-side loop sets the poses from performance.now(), so the engine sees the clips' own speeds).
+import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import type { Browser, BrowserContext, Page } from 'playwright-core';
+import { metaQuest3 } from 'iwer';
+import { readMotionDatabase } from '../../src/engine/motiondb.ts';
+import { clipInputFrame, longestClip } from '../../src/engine/replay.ts';
+import type { MotionDatabase } from '../../src/engine/dbtypes.ts';
+import { J } from '../../src/engine/skeleton.ts';
+import { PROPORTIONS } from '../../src/engine/ik/proportions.ts';
+import { IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_RIGHT_POS, INPUT_FLOATS } from '../../src/engine/types.ts';
+import { EYES_TO_HEAD_JOINT } from '../../src/app/xr-input.ts';
+import {
+  enterVr, ErrorLog, frames, joint, launch, openPage, pressPanelItem, rotate, ROOT, setDevice, snapshot, VIEWPORT,
+  waitFor, wristFromRay, type Quat, type Vec3,
+} from './helpers.ts';
+
+const layout = metaQuest3.controllerConfig!.layout;
+const GRIP = { left: Array.from(layout.left!.gripOffsetMatrix!), right: Array.from(layout.right!.gripOffsetMatrix!) };
+const ID: Quat = [0, 0, 0, 1];
+const load = (name: string) => readMotionDatabase(readFileSync(join(ROOT, 'public', 'motiondb', `${name}.cmdb`)));
+
+let browser: Browser, context: BrowserContext, page: Page;
+const log = new ErrorLog();
+
+beforeAll(async () => {
+  browser = await launch();
+  context = await browser.newContext({ viewport: VIEWPORT });
+  page = await openPage(context, `${inject('baseURL')}?emulate=1&aa=0`, log, 'sec5');
+  await waitFor(page, (s) => s.engine?.state === 'ready' && s.database === 'boxing');
+  await enterVr(page);
+  await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.18, 1.36, -0.3], leftQ: ID, right: [0.18, 1.36, -0.3], rightQ: ID });
+  await frames(page, 5);
+});
+
+afterAll(async () => { await browser?.close(); });
+
+/**
+ * A clip as device poses at 90 Hz: eyes and head orientation (the head joint moved back by the app's
+ * documented eye offset), and each controller's target-ray position whose wrist (with identity
+ * orientation) is the clip's wrist. Rows: eyes xyz, head quaternion, left ray xyz, right ray xyz.
+ * `shift` moves the whole clip in x and z (so consecutive clips continue where the last one ended).
+ */
+function devicePoses(db: MotionDatabase, clip: number, frames: number, shift: Vec3 = [0, 0, 0]): number[][] {
+  const f = new Float64Array(INPUT_FLOATS), rows: number[][] = [];
+  const zero: Vec3 = [0, 0, 0];
+  const offL = wristFromRay(GRIP.left, zero, ID), offR = wristFromRay(GRIP.right, zero, ID);
+  for (let k = 0; k < frames; k++) {
+    clipInputFrame(db, clip, k % db.meta.clips[clip].frames, f);
+    const q: Quat = [f[IN_HEAD_QUAT], f[IN_HEAD_QUAT + 1], f[IN_HEAD_QUAT + 2], f[IN_HEAD_QUAT + 3]];
+    const e = rotate(q, EYES_TO_HEAD_JOINT as unknown as Vec3);
+    const p = (at: number, a: number) => f[at + a] + (a === 1 ? 0 : shift[a]);
+    rows.push([
+      p(IN_HEAD_POS, 0) - e[0], p(IN_HEAD_POS, 1) - e[1], p(IN_HEAD_POS, 2) - e[2], ...q,
+      p(IN_LEFT_POS, 0) - offL[0], p(IN_LEFT_POS, 1) - offL[1], p(IN_LEFT_POS, 2) - offL[2],
+      p(IN_RIGHT_POS, 0) - offR[0], p(IN_RIGHT_POS, 1) - offR[1], p(IN_RIGHT_POS, 2) - offR[2],
+    ]);
+  }
+  return rows;
+}
+
+/** Plays rows on the emulated devices in real time (90 Hz rows); returns, per drawn frame, [seconds, Auto's activity]. */
+async function play(rows: number[][]): Promise<Array<[number, string | null]>> {
+  return page.evaluate(async (rows) => {
+    const w = window as any, d = w.__iwerDevice;
+    const seen: Array<[number, string | null]> = [];
+    const t0 = performance.now();
+    await new Promise<void>((done) => {
+      const step = () => {
+        const t = (performance.now() - t0) / 1000, k = Math.floor(t * 90);
+        if (k >= rows.length) { done(); return; }
+        const r = rows[k];
+        d.position.set(r[0], r[1], r[2]); d.quaternion.set(r[3], r[4], r[5], r[6]);
+        d.controllers.left.position.set(r[7], r[8], r[9]); d.controllers.left.quaternion.set(0, 0, 0, 1);
+        d.controllers.right.position.set(r[10], r[11], r[12]); d.controllers.right.quaternion.set(0, 0, 0, 1);
+        seen.push([t, w.__coolmoves.snapshot().latest?.activity ?? null]);
+        requestAnimationFrame(step);
+      };
+      requestAnimationFrame(step);
+    });
+    return seen;
+  }, rows);
+}
+
+describe('section 5 in the headset (IWER Quest 3)', () => {
+  it('Auto shows boxing while the controllers punch, and switches to running when they swing like a runner\'s arms', async () => {
+    await pressPanelItem(page, 'db:auto');
+    await waitFor(page, (s) => s.engine.state === 'ready' && s.engine.database === 'auto');
+    const boxing = load('boxing'), running = load('running');
+    const punch = devicePoses(boxing, longestClip(boxing), 4 * 90);
+    // Running clips are short: one played three times, each time continuing where the last ended.
+    const rc = longestClip(running), n = running.meta.clips[rc].frames;
+    const f0 = new Float64Array(INPUT_FLOATS), f1 = new Float64Array(INPUT_FLOATS);
+    clipInputFrame(running, rc, 0, f0); clipInputFrame(running, rc, n - 1, f1);
+    const last = punch[punch.length - 1];
+    const start: Vec3 = [last[0] - f0[IN_HEAD_POS], 0, last[2] - f0[IN_HEAD_POS + 2]];
+    const lap: Vec3 = [f1[IN_HEAD_POS] - f0[IN_HEAD_POS], 0, f1[IN_HEAD_POS + 2] - f0[IN_HEAD_POS + 2]];
+    const runRows = [0, 1, 2].flatMap((i) => devicePoses(running, rc, n, [start[0] + i * lap[0], 0, start[2] + i * lap[2]]));
+    const a = await play(punch);
+    const b = await play(runRows);
+    const tail = (xs: Array<[number, string | null]>, from: number) => xs.filter(([t]) => t >= from).map(([, x]) => x);
+    const boxingShare = tail(a, 1.5).filter((x) => x === 'boxing').length / Math.max(1, tail(a, 1.5).length);
+    const firstRun = b.find(([, x]) => x === 'running');
+    const after = firstRun ? tail(b, firstRun[0]) : [];
+    const runShare = after.filter((x) => x === 'running').length / Math.max(1, after.length);
+    console.log(`Auto: boxing on ${(100 * boxingShare).toFixed(0)} % of the punching frames after 1.5 s; running from ${firstRun ? firstRun[0].toFixed(2) : 'never'} s into the arm swing, then on ${(100 * runShare).toFixed(0)} % (${b.length} frames over ${b[b.length - 1][0].toFixed(1)} s)`);
+    expect(boxingShare).toBeGreaterThan(0.8);
+    expect(firstRun).toBeDefined();
+    expect(firstRun![0]).toBeLessThan(2);
+    expect(runShare).toBeGreaterThan(0.6);
+  });
+
+  it('seated mode keeps the avatar\'s head at the standing height while the emulated head is seated', async () => {
+    const seatedEyes = 1.2;
+    await setDevice(page, { head: [0, seatedEyes, 0], headQ: ID, left: [-0.2, 0.85, -0.25], leftQ: ID, right: [0.2, 0.85, -0.25], rightQ: ID });
+    await frames(page, 5);
+    await pressPanelItem(page, 'toggle:seated');
+    await waitFor(page, (s) => s.settings.seated === true && s.engine.state === 'ready' && s.engine.database === 'running');
+    await pressPanelItem(page, 'calibrate:seated');
+    await setDevice(page, { left: [-0.2, 0.85, -0.25], right: [0.2, 0.85, -0.25] });
+    await waitFor(page, (s) => s.settings.seatedHeadY > 0);
+    // Swing the arms like a runner for two seconds, seated.
+    const rows: number[][] = [];
+    for (let k = 0; k < 180; k++) {
+      const s = 0.22 * Math.sin((2 * Math.PI * 1.4 * k) / 90);
+      rows.push([0, seatedEyes + 0.01 * Math.sin((4 * Math.PI * 1.4 * k) / 90), 0, 0, 0, 0, 1, -0.2, 0.88, -0.2 - s, 0.2, 0.88, -0.2 + s]);
+    }
+    await play(rows);
+    const s = await snapshot(page);
+    const standHead = PROPORTIONS.head[1] * s.settings.height;
+    const cmHead = joint(s.poses.coolmoves, J.head), input = s.input as number[];
+    console.log(`seated: emulated head joint ${input[IN_HEAD_POS + 1 - 0].toFixed(3)} m (after the lift), calibrated seated ${s.settings.seatedHeadY.toFixed(3)} m, avatar head ${cmHead[1].toFixed(3)} m, standing ${standHead.toFixed(3)} m, lift ${s.seated.lift.toFixed(3)} m`);
+    expect(s.settings.seatedHeadY).toBeLessThan(standHead - 0.25); // the calibration measured a seated head
+    expect(Math.abs(cmHead[1] - standHead)).toBeLessThan(0.05);
+    const feet = Math.min(joint(s.poses.coolmoves, J.leftToes)[1], joint(s.poses.coolmoves, J.rightToes)[1], joint(s.poses.coolmoves, J.leftFoot)[1], joint(s.poses.coolmoves, J.rightFoot)[1]);
+    expect(feet).toBeGreaterThan(-0.01);
+    expect(feet).toBeLessThan(0.15);
+    await pressPanelItem(page, 'toggle:seated');
+  });
+
+  it('had no console errors', () => { expect(log.errors).toEqual([]); });
+});
