@@ -69,8 +69,13 @@ export interface AccentParams extends FootLockParams {
   smoothLegsInWorld: boolean;
 }
 
+/**
+ * threshold 20: the largest 99.5th percentile, over the shipped activities, of the held-out frames' nearest
+ * match distance in their own database on the tuning split (docs/evaluation.md, "Fallback"): the fallback
+ * stays off for in-activity motion and takes over for input unlike every window.
+ */
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
-  kLeft: 20, kRight: 20, threshold: Infinity, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
+  kLeft: 20, kRight: 20, threshold: 20, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
   smoothScale: 3, smoothMin: 0.2, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, smoothPredict: true, smoothLegsInWorld: true,
   ...DEFAULT_FOOT_LOCK,
 };
