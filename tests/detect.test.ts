@@ -64,7 +64,9 @@ describe('Auto on synthetic activity databases', () => {
   ] });
 
   it('names the activity of each held-out user and switches within 1.5 s when the user changes activity', () => {
-    const auto = new AutoSolver([{ name: 'slow', session: createEngine(slow) }, { name: 'fast', session: createEngine(fast) }]);
+    // No distance threshold: the default (20) is chosen for the shipped databases' units, not these.
+    const params = { threshold: Infinity };
+    const auto = new AutoSolver([{ name: 'slow', session: createEngine(slow, { params }) }, { name: 'fast', session: createEngine(fast, { params }) }]);
     auto.setBody({ height: 1.7, armSpan: 0 });
     const input = new Float64Array(INPUT_FLOATS), pose = new Float32Array(POSE_FLOATS), prev = new Float32Array(POSE_FLOATS);
     const prevEngines = [new Float32Array(POSE_FLOATS), new Float32Array(POSE_FLOATS)];
