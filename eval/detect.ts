@@ -18,7 +18,14 @@ import type { DetectorParams } from '../src/engine/detect.ts';
 import { POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { crossTrialFolds, type Fold, type Segment } from './folds.ts';
 import { recordSegment, type Recording } from './replay.ts';
+import type { BodyCalibration } from '../src/engine/types.ts';
 import { userBody, externalFolds, type EvalDatabase, type ExternalTrials } from './runner.ts';
+
+/** A held-out segment as input frames (and the body the calibration gave, when it measured one). */
+export type SegmentRecorder = (db: EvalDatabase, seg: Segment) => { rec: Recording; body?: BodyCalibration };
+
+/** The ideal input: the clip's own head and wrists (eval/replay.ts). */
+export const idealRecorder: SegmentRecorder = (db, seg) => ({ rec: recordSegment(db.db, seg) });
 
 export interface DetectionTrial {
   /** The held-out trial (or half) replayed. */
@@ -59,8 +66,11 @@ export interface DetectionOptions {
   detector?: Partial<DetectorParams>;
   /** The detector's shared scale (default: pooled over the databases). */
   scale?: Float32Array;
-  /** Turns a recording's input into what a device would deliver (the eval's device input model). */
-  deviceInput?: (rec: Recording, seed: number) => Recording;
+  /**
+   * Records a held-out segment as the user's input (default: the ideal input, recordSegment); the device
+   * model gives the device's frames and the body the app's calibration measured (then used for setBody).
+   */
+  record?: SegmentRecorder;
   /** Keeps only the held-out segments it accepts (a tuning split). */
   segmentFilter?: (db: EvalDatabase, fold: Fold, segment: Segment) => boolean;
   /** At most this many frames per held-out segment. */
@@ -70,7 +80,7 @@ export interface DetectionOptions {
   log?: (line: string) => void;
 }
 
-interface Replay { activity: number; name: string; body: ReturnType<typeof userBody>; recs: Recording[]; keep: { db: number; mask: Uint8Array } | null }
+interface Replay { activity: number; name: string; body: BodyCalibration; recs: Recording[]; keep: { db: number; mask: Uint8Array } | null }
 
 export function runDetection(opts: DetectionOptions): DetectionResult {
   const dbs = opts.databases;
@@ -81,12 +91,12 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
   const confusion = names.map(() => new Array<number>(n).fill(0));
   const trials: DetectionTrial[] = [];
   const replays: Replay[] = [];
-  let seed = 1;
-  const record = (db: EvalDatabase, seg: Segment): Recording => {
+  const recorder = opts.record ?? idealRecorder;
+  // The body: the calibration's (device input) of the replay's first segment, else the subject's truth.
+  const recordAll = (db: EvalDatabase, segs: Segment[], subject: number): { recs: Recording[]; body: BodyCalibration } => {
     const cap = opts.maxFramesPerSegment;
-    const s = cap ? { ...seg, end: Math.min(seg.end, seg.start + cap) } : seg;
-    const rec = recordSegment(db.db, s);
-    return opts.deviceInput ? opts.deviceInput(rec, seed++) : rec;
+    const out = segs.map((seg) => recorder(db, cap ? { ...seg, end: Math.min(seg.end, seg.start + cap) } : seg));
+    return { recs: out.map((o) => o.rec), body: out[0]?.body ?? userBody(db.db, subject) };
   };
 
   if (!opts.externalOnly) {
@@ -94,7 +104,7 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
       for (const fold of crossTrialFolds(d.db)) {
         const segs = fold.segments.filter((s) => !opts.segmentFilter || opts.segmentFilter(d, fold, s));
         if (segs.length === 0) continue;
-        replays.push({ activity: i, name: `${d.name} ${fold.name}`, body: userBody(d.db, fold.subject), recs: segs.map((s) => record(d, s)), keep: { db: i, mask: fold.keep } });
+        replays.push({ activity: i, name: `${d.name} ${fold.name}`, ...recordAll(d, segs, fold.subject), keep: { db: i, mask: fold.keep } });
       }
     });
   }
@@ -103,7 +113,7 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
     if (truth < 0) throw new Error(`external trials of ${x.against.activity}: no such activity among ${names.join(', ')}`);
     for (const fold of externalFolds(x)) {
       // The searched database of the trial's activity leaves the trial out if it holds it.
-      replays.push({ activity: truth, name: `${x.source.name} ${fold.name}`, body: userBody(x.source.db, fold.subject), recs: fold.segments.map((s) => record(x.source, s)), keep: { db: truth, mask: fold.keep } });
+      replays.push({ activity: truth, name: `${x.source.name} ${fold.name}`, ...recordAll(x.source, fold.segments, fold.subject), keep: { db: truth, mask: fold.keep } });
     }
   }
 
@@ -151,7 +161,7 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
       for (let t = 0; t < recB.frames; t++) {
         const input = recB.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS);
         auto.solve(input, pose);
-        if (auto.detector.chosen === b) { seconds = input[IN_TIME] - t0 + 1 / 90; break; }
+        if (auto.detector.chosen === b) { seconds = input[IN_TIME] - t0; break; }
       }
       if (ra.keep) sessions[ra.keep.db].keepWindows(null);
       if (rb.keep) sessions[rb.keep.db].keepWindows(null);
@@ -186,7 +196,8 @@ export function continuing(next: Recording, prev: Recording): Recording {
   const last = (prev.frames - 1) * INPUT_FLOATS;
   const dx = prev.input[last + IN_HEAD_POS] - next.input[IN_HEAD_POS];
   const dz = prev.input[last + IN_HEAD_POS + 2] - next.input[IN_HEAD_POS + 2];
-  const dt = prev.input[last + IN_TIME] + 1 / 90 - next.input[IN_TIME];
+  const step = next.frames > 1 ? next.input[INPUT_FLOATS + IN_TIME] - next.input[IN_TIME] : 1 / 90;
+  const dt = prev.input[last + IN_TIME] + step - next.input[IN_TIME];
   for (let t = 0; t < next.frames; t++) {
     const o = t * INPUT_FLOATS;
     input[o + IN_TIME] += dt;

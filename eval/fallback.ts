@@ -12,7 +12,7 @@ import { AutoSolver } from '../src/engine/auto.ts';
 import { OutOfActivityGuard } from '../src/engine/guard.ts';
 import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { crossTrialFolds, type Fold, type Segment } from './folds.ts';
-import { recordSegment, type Recording } from './replay.ts';
+import { idealRecorder, type SegmentRecorder } from './detect.ts';
 import { userBody, type EvalDatabase } from './runner.ts';
 
 export interface FallbackPair {
@@ -43,8 +43,8 @@ export interface FallbackOptions {
   params?: SessionParams;
   segmentFilter?: (db: EvalDatabase, fold: Fold, segment: Segment) => boolean;
   maxFramesPerSegment?: number;
-  /** Turns a recording's input into what a device would deliver. */
-  deviceInput?: (rec: Recording, seed: number) => Recording;
+  /** Records a held-out segment as the user's input (see DetectionOptions.record). */
+  record?: SegmentRecorder;
   log?: (line: string) => void;
 }
 
@@ -71,18 +71,16 @@ export function runFallback(opts: FallbackOptions): FallbackResult {
   const guards = dbs.map(() => new OutOfActivityGuard());
   const pairs: FallbackPair[] = [];
   const shown = new Float32Array(POSE_FLOATS), guarded = new Float32Array(POSE_FLOATS);
-  let seed = 1;
+  const recorder = opts.record ?? idealRecorder;
   for (const [ai, A] of dbs.entries()) {
     const acc = dbs.map(() => ({ frames: 0, thr: 0, fell: 0, cmThr: 0, cm: 0, ik: 0 }));
     for (const fold of crossTrialFolds(A.db)) {
-      const body = userBody(A.db, fold.subject);
       sessions[ai].keepWindows(fold.keep);
-      auto.setBody(body);
       for (const seg of fold.segments) {
         if (opts.segmentFilter && !opts.segmentFilter(A, fold, seg)) continue;
         const cap = opts.maxFramesPerSegment;
-        let rec = recordSegment(A.db, cap ? { ...seg, end: Math.min(seg.end, seg.start + cap) } : seg);
-        if (opts.deviceInput) rec = opts.deviceInput(rec, seed++);
+        const { rec, body } = recorder(A, cap ? { ...seg, end: Math.min(seg.end, seg.start + cap) } : seg);
+        auto.setBody(body ?? userBody(A.db, fold.subject));
         auto.reset();
         for (const g of guards) g.reset();
         for (let t = 0; t < rec.frames; t++) {
