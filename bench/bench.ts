@@ -16,6 +16,7 @@ import { DEFAULT_BACKEND } from '../src/engine/search/build.ts';
 import { benchSearchFolds, leaveOneGroupOut } from './search.ts';
 import { benchIk } from './ik.ts';
 import { pingPongFrame, longestClip } from '../src/engine/replay.ts';
+import { AutoSolver } from '../src/engine/auto.ts';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
 
@@ -171,6 +172,38 @@ async function benchDatabase(name: string, file: string, args: Args) {
   };
 }
 
+/**
+ * Auto (engine/auto.ts) over every activity database against the largest database's own engine, on the
+ * same replay in the same run: the ratio is what choosing the activity costs; and its allocation.
+ */
+export async function benchAuto(dir: string, list: { name: string; file: string; kind?: string }[], largest: string, args: Args) {
+  const acts = list.filter((d) => d.kind === 'activity');
+  if (acts.length < 2) return null;
+  const dbs = acts.map((d) => ({ name: d.name, db: readMotionDatabase(readFileSync(join(dir, d.file))) }));
+  const main = dbs.find((d) => d.name === largest) ?? dbs[0];
+  const auto = new AutoSolver(dbs.map((d) => ({ name: d.name, session: createEngine(d.db) })));
+  const single = createEngine(main.db);
+  const clip = longestClip(main.db), frames = main.db.meta.clips[clip].frames;
+  const from = main.db.meta.clips.length < 2 ? Math.floor(frames / 2) : 0;
+  single.excludeClip(clip, from, frames);
+  auto.activities.find((a) => a.name === main.name)!.session.excludeClip(clip, from, frames);
+  const input = new Float64Array(24), out = new Float32Array(POSE_FLOATS);
+  const run = (solver: { solve: (i: Float64Array, o: Float32Array) => void }, n: number, at = 0) => {
+    for (let f = 0; f < n; f++) { pingPongFrame(main.db, clip, at + f, input, from, frames); solver.solve(input, out); }
+  };
+  run(auto, 2000); run(single, 2000);
+  const batch = 100, batches = Math.max(1, Math.floor(args.frames / batch));
+  const a = new Float64Array(batches), s1 = new Float64Array(batches);
+  for (let b = 0; b < batches; b++) {
+    let t = performance.now(); run(auto, batch, b * batch); a[b] = (performance.now() - t) / batch;
+    t = performance.now(); run(single, batch, b * batch); s1[b] = (performance.now() - t) / batch;
+  }
+  run(auto, 20000);
+  const alloc = await measureAllocation(() => run(auto, args.frames));
+  const am = stats(a).medianMs, sm = stats(s1).medianMs;
+  return { activities: dbs.map((d) => d.name), replay: `${main.name} ${main.db.meta.clips[clip].name}`, autoMs: am, singleMs: sm, ratio: am / sm, gcs: alloc.gcs, bytesPerFrame: alloc.sampledBytes / args.frames };
+}
+
 async function main() {
   const args = parseArgs(process.argv.slice(2));
   const dir = join(root, 'public', 'motiondb');
@@ -190,6 +223,11 @@ async function main() {
   }
   const ik = benchIk();
   const largest = results.reduce((a, b) => (b.windows > a.windows ? b : a));
+  const auto = args.db ? null : await benchAuto(dir, index.databases, largest.name, args);
+  if (auto) {
+    console.log(`\nAuto over ${auto.activities.join(', ')} (replaying ${auto.replay}): ${auto.autoMs.toFixed(3)} ms a frame, ` +
+      `${auto.ratio.toFixed(2)}× the ${largest.name} engine alone (${auto.singleMs.toFixed(3)} ms) in the same run; GCs ${auto.gcs}, ${auto.bytesPerFrame.toFixed(1)} B/frame sampled`);
+  }
   console.log('\nLargest database:', largest.name);
   console.log('stage            median ms   p99 ms');
   for (const [s, v] of Object.entries(largest.stages)) console.log(`${s.padEnd(16)} ${v.medianMs.toFixed(4).padStart(9)} ${v.p99Ms.toFixed(4).padStart(8)}`);
@@ -211,9 +249,9 @@ async function main() {
   for (const [t, ok, v] of targets) console.log(`  ${ok ? 'met ' : 'MISS'}  ${t}: ${v}`);
   if (args.json) {
     mkdirSync(dirname(resolve(args.json)), { recursive: true });
-    writeFileSync(args.json, JSON.stringify({ node: process.version, frames: args.frames, k: args.k, databases: results, ik, largest: largest.name, targets: targets.map(([t, ok, v]) => ({ target: t, met: ok, value: v })) }, null, 2) + '\n');
+    writeFileSync(args.json, JSON.stringify({ node: process.version, frames: args.frames, k: args.k, databases: results, ik, auto, largest: largest.name, targets: targets.map(([t, ok, v]) => ({ target: t, met: ok, value: v })) }, null, 2) + '\n');
     console.log(`\nwrote ${args.json}`);
   }
 }
 
-main().catch((e) => { console.error(e); process.exit(1); });
+if (process.argv[1] && resolve(process.argv[1]) === fileURLToPath(import.meta.url)) main().catch((e) => { console.error(e); process.exit(1); });

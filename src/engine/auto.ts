@@ -3,8 +3,8 @@
 // detector (detect.ts) picks the activity whose matches are nearest over a sliding window, and the shown
 // pose crossfades (crossfade.ts) whenever the choice changes.
 //
-// Cost: the sum of the activity engines' frames (each its own search, blend and finish); the shipped three
-// activities run in about the time of one basketball frame plus two small ones (bench: `auto` row).
+// Cost: the sum of the activity engines' frames (each its own search, blend and finish) plus the detector's
+// second look at their k matches; nothing is allocated per frame.
 import type { BodyCalibration, PoseSolver } from './types.ts';
 import { IN_TIME } from './types.ts';
 import { POSE_FLOATS } from './skeleton.ts';
