@@ -55,7 +55,7 @@ export function detectionTable(d: DetectionResult): string {
   L.push(`${'truth \\ detected'.padEnd(18)}${d.activities.map((a) => a.padStart(12)).join('')}`);
   d.confusion.forEach((row, i) => L.push(`${d.activities[i].padEnd(18)}${row.map((c) => String(c).padStart(12)).join('')}`));
   L.push(`switch: mean ${d.switchSeconds === null ? '—' : `${d.switchSeconds.toFixed(2)} s`}, worst ${d.switchWorstSeconds === null ? '—' : d.switchWorstSeconds === Infinity ? 'never' : `${d.switchWorstSeconds.toFixed(2)} s`}`);
-  for (const s of d.switches) L.push(`  ${s.from} → ${s.to}: ${s.seconds === null ? 'never' : `${s.seconds.toFixed(2)} s`}`);
+  for (const s of d.switches) L.push(`  ${s.fromTrial} → ${s.toTrial}: ${s.seconds === null ? 'never' : `${s.seconds.toFixed(2)} s`}${s.fromShown ? '' : ` (not counted: ${s.from} was not shown at the change)`}`);
   return L.join('\n');
 }
 

@@ -7,10 +7,12 @@
 // choice after that frame's 100 ms feature window). --trials replays external trials against every
 // database in full.
 //
-// Switch time: for every ordered pair of activities, the first held-out fold of one is replayed and then,
-// without a reset, the first held-out fold of the other, moved so its first head position continues from the
-// last (a user who changes activity where they stand); the time from the change to the first frame Auto
-// shows the new activity is the switch time (null: never switched within the second trial).
+// Switch time: for every ordered pair of activities, a held-out trial of one is replayed and then, without
+// a reset, a held-out trial of the other, moved so its first head position continues from the last (a user
+// who changes activity where they stand); the time from the change to the first frame Auto shows the new
+// activity is the switch time (null: never switched within the second trial). Each activity's trial is its
+// best-recognised held-out one (the recognition itself is what `trials` measures), so the time measures the
+// switch, not a trial the detector never named.
 import { INPUT_FLOATS, IN_HEAD_POS, IN_LEFT_POS, IN_RIGHT_POS, IN_TIME } from '../src/engine/types.ts';
 import { createEngine, type EngineSession, type SessionParams } from '../src/engine/session.ts';
 import { AutoSolver } from '../src/engine/auto.ts';
@@ -38,7 +40,11 @@ export interface DetectionTrial {
   windows: number;
 }
 
-export interface DetectionSwitch { from: string; to: string; seconds: number | null }
+/**
+ * One back-to-back replay: `seconds` from the change to the first frame showing `to` (null: never within
+ * the second trial); `fromShown`: Auto showed `from` at the change (else the time says nothing of switching).
+ */
+export interface DetectionSwitch { from: string; to: string; fromTrial: string; toTrial: string; seconds: number | null; fromShown: boolean }
 
 export interface DetectionResult {
   activities: string[];
@@ -49,7 +55,7 @@ export interface DetectionResult {
   /** Mean over activities of each activity's share (the shipped activities differ 10× in frames). */
   balancedAccuracy: number;
   trials: DetectionTrial[];
-  /** Mean switch time over the ordered pairs that switched (s); null if none did. */
+  /** Mean switch time over the ordered pairs that switched, of those showing `from` at the change (s). */
   switchSeconds: number | null;
   /** Slowest switch (s), Infinity when some pair never switched. */
   switchWorstSeconds: number | null;
@@ -144,7 +150,8 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
 
   // Switch time over ordered pairs of activities: the first replay of each, back to back.
   const switches: DetectionSwitch[] = [];
-  const firstOf = names.map((_, i) => replays.find((r) => r.activity === i && r.keep !== null) ?? replays.find((r) => r.activity === i));
+  const shareOf = new Map(replays.map((r, k) => [r, trials[k].share]));
+  const firstOf = names.map((_, i) => replays.filter((r) => r.activity === i).sort((x, y) => shareOf.get(y)! - shareOf.get(x)!)[0]);
   for (let a = 0; a < n; a++) {
     for (let b = 0; b < n; b++) {
       const ra = firstOf[a], rb = firstOf[b];
@@ -157,6 +164,7 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
       auto.reset();
       for (let t = 0; t < recA.frames; t++) auto.solve(recA.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS), pose);
       let seconds: number | null = null;
+      const fromShown = auto.detector.chosen === a;
       const t0 = recB.input[IN_TIME];
       for (let t = 0; t < recB.frames; t++) {
         const input = recB.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS);
@@ -165,15 +173,16 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
       }
       if (ra.keep) sessions[ra.keep.db].keepWindows(null);
       if (rb.keep) sessions[rb.keep.db].keepWindows(null);
-      switches.push({ from: names[a], to: names[b], seconds });
-      opts.log?.(`detect: switch ${names[a]} → ${names[b]}: ${seconds === null ? 'never' : `${seconds.toFixed(2)} s`}`);
+      switches.push({ from: names[a], to: names[b], fromTrial: ra.name, toTrial: rb.name, seconds, fromShown });
+      opts.log?.(`detect: switch ${ra.name} → ${rb.name}: ${seconds === null ? 'never' : `${seconds.toFixed(2)} s`}${fromShown ? '' : ` (${names[a]} not shown at the change)`}`);
     }
   }
 
   const correct = names.reduce((s, _, i) => s + confusion[i][i], 0);
   const all = confusion.reduce((s, row) => s + row.reduce((x, y) => x + y, 0), 0);
   const perActivity = confusion.map((row, i) => { const t = row.reduce((x, y) => x + y, 0); return t > 0 ? row[i] / t : NaN; }).filter((x) => Number.isFinite(x));
-  const done = switches.filter((s) => s.seconds !== null).map((s) => s.seconds as number);
+  const valid = switches.filter((s) => s.fromShown);
+  const done = valid.filter((s) => s.seconds !== null).map((s) => s.seconds as number);
   return {
     activities: names,
     confusion,
@@ -181,7 +190,7 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
     balancedAccuracy: perActivity.length ? perActivity.reduce((a, b) => a + b, 0) / perActivity.length : 0,
     trials,
     switchSeconds: done.length ? done.reduce((a, b) => a + b, 0) / done.length : null,
-    switchWorstSeconds: switches.length === 0 ? null : done.length < switches.length ? Infinity : Math.max(...done),
+    switchWorstSeconds: valid.length === 0 ? null : done.length < valid.length ? Infinity : Math.max(...done),
     switches,
     detector: { ...auto.detector.params },
   };
