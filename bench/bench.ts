@@ -17,6 +17,7 @@ import { benchSearchFolds, leaveOneGroupOut } from './search.ts';
 import { benchIk } from './ik.ts';
 import { pingPongFrame, longestClip } from '../src/engine/replay.ts';
 import { AutoSolver } from '../src/engine/auto.ts';
+import { applyWorkload, stats, workload } from './workload.ts';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
 
@@ -35,16 +36,6 @@ function parseArgs(argv: string[]): Args {
     } else { console.error(`unknown argument ${v}`); process.exit(2); }
   }
   return a;
-}
-
-function quantile(sorted: Float64Array, q: number): number {
-  if (sorted.length === 0) return NaN;
-  return sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
-}
-function stats(samples: Float64Array): { medianMs: number; p99Ms: number; meanMs: number } {
-  const s = Float64Array.from(samples).sort();
-  let sum = 0; for (const v of s) sum += v;
-  return { medianMs: quantile(s, 0.5), p99Ms: quantile(s, 0.99), meanMs: sum / s.length };
 }
 
 /**
@@ -93,30 +84,35 @@ async function benchDatabase(name: string, file: string, args: Args) {
   const buildMs = performance.now() - t1;
   const loadMs = readMs + buildMs;
 
-  // The user: the database's longest clip replayed with that clip left out of the search; a single-clip
-  // database replays the second half of its clip with that half left out.
-  const clip = longestClip(db);
-  const clipFrames = db.meta.clips[clip].frames;
-  const from = db.meta.clips.length < 2 ? Math.floor(clipFrames / 2) : 0;
-  engine.excludeClip(clip, from, clipFrames);
-  const clipReplayFrame = (d: MotionDatabase, c: number, step: number, o: Float64Array) => pingPongFrame(d, c, step, o, from, clipFrames);
-  engine.setBody({ height: db.meta.subjects[db.meta.clips[clip].subject]?.height ?? 1.7, armSpan: 0 });
+  // The user (workload.ts, shared with bench:browser), and beside the engine one on the exact brute-force
+  // backend fed the same frames: its search stage, timed frame by frame interleaved with the engine's, is
+  // the whole frame's baseline (the same queries at the same moment, so a busy machine slows both alike).
+  const work = workload(db);
+  applyWorkload(engine, work);
+  const brute = createEngine(db, { params: { kLeft: args.k, kRight: args.k }, backend: 'brute' });
+  applyWorkload(brute, work);
+  const clip = work.clip;
+  const clipReplayFrame = (_d: MotionDatabase, _c: number, step: number, o: Float64Array) => work.frame(step, o);
   const input = new Float64Array(24);
   const out = new Float32Array(POSE_FLOATS);
   const acc = engine.accentuator;
 
   // Warm up the JIT, then time every frame and every stage.
-  for (let f = 0; f < 500; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); }
+  for (let f = 0; f < 500; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); brute.solve(input, out); }
   const n = args.frames;
-  const frameMs = new Float64Array(n);
+  const frameMs = new Float64Array(n), bruteSearchMs = new Float64Array(n);
   const stageMs = STAGES.map(() => new Float64Array(n));
+  const searchStage = STAGES.indexOf('search');
   acc.profile = true;
+  brute.accentuator.profile = true;
   for (let f = 0; f < n; f++) {
     clipReplayFrame(db, clip, f + 500, input);
     const s = performance.now();
     engine.solve(input, out);
     frameMs[f] = performance.now() - s;
     for (let i = 0; i < STAGES.length; i++) stageMs[i][f] = acc.timings[i];
+    brute.solve(input, out);
+    bruteSearchMs[f] = brute.accentuator.timings[searchStage];
   }
   acc.profile = false;
   // Without the profiler's clock reads: whole frames only, batched so the timer's resolution doesn't matter.
@@ -155,18 +151,19 @@ async function benchDatabase(name: string, file: string, args: Args) {
   // The engine's index is the default backend in its default (exact) mode.
   const defaultName = engine.backend || DEFAULT_BACKEND;
   const def = search.find((r) => r.backend === defaultName && r.exact) ?? search.find((r) => r.backend === defaultName) ?? search[0];
-  const brute = search.find((r) => r.backend === 'brute')!;
+  const bruteRow = search.find((r) => r.backend === 'brute')!;
 
   return {
     name, windows: db.windows, frames: db.frames, clips: db.meta.clips.length,
     heldOutClip: db.meta.clips[clip].name, k: args.k, backend: engine.backend,
     loadMs, readMs, buildMs,
     frame: { ...stats(frameMs), batchedMeanMs: stats(batchMs).medianMs },
+    bruteMedianMs: stats(bruteSearchMs).medianMs, frameVsBrute: stats(frameMs).medianMs / stats(bruteSearchMs).medianMs,
     stages: Object.fromEntries(STAGES.map((s, i) => [s, stats(stageMs[i])])),
     alloc: { frames: n, gcs: alloc.gcs, heapGrowthBytes: alloc.heapGrowthBytes, bytesPerFrame: alloc.sampledBytes / n },
     search: {
       backend: def.label ?? def.backend, medianMs: def.medianUs / 1000, p99Ms: def.p99Us / 1000,
-      bruteMedianMs: brute.medianUs / 1000, speedupVsBrute: def.speedupVsBrute, recall: def.recall,
+      bruteMedianMs: bruteRow.medianUs / 1000, speedupVsBrute: def.speedupVsBrute, recall: def.recall,
       queries: queryCount, folds: folds.length, backends: search,
     },
   };
@@ -217,7 +214,7 @@ async function main() {
     const r = await benchDatabase(d.name, join(dir, d.file), args);
     results.push(r);
     console.log(
-      `${r.name.padEnd(20)} ${String(r.windows).padStart(6)} win  frame median ${r.frame.medianMs.toFixed(3)} ms p99 ${r.frame.p99Ms.toFixed(3)} ms` +
+      `${r.name.padEnd(20)} ${String(r.windows).padStart(6)} win  frame median ${r.frame.medianMs.toFixed(3)} ms p99 ${r.frame.p99Ms.toFixed(3)} ms (${r.frameVsBrute.toFixed(3)}× brute ${r.bruteMedianMs.toFixed(3)} ms)` +
       `  search ${r.search.backend} ${r.search.medianMs.toFixed(3)} ms (brute ${r.search.bruteMedianMs.toFixed(3)} ms, ${r.search.speedupVsBrute.toFixed(1)}×, recall ${r.search.recall.toFixed(3)})` +
       `  load ${r.loadMs.toFixed(0)} ms  GCs ${r.alloc.gcs}, ${r.alloc.bytesPerFrame.toFixed(1)} B/frame`);
   }
@@ -239,6 +236,7 @@ async function main() {
     console.log(`${(b.label ?? b.backend).padEnd(22)} ${b.buildMs.toFixed(1).padStart(8)} ${b.medianUs.toFixed(1).padStart(10)} ${b.p99Us.toFixed(1).padStart(8)} ${b.recall.toFixed(3).padStart(7)} ${b.speedupVsBrute.toFixed(2).padStart(8)}×`);
   }
   const targets = [
+    ['frame median ≤ 0.15× the brute-force search of both hands (same frames, same run)', largest.frameVsBrute <= 0.15, `${largest.frameVsBrute.toFixed(3)}× (${largest.frame.medianMs.toFixed(3)} / ${largest.bruteMedianMs.toFixed(3)} ms)`],
     ['frame median ≤ 0.25 ms', largest.frame.medianMs <= 0.25, `${largest.frame.medianMs.toFixed(3)} ms`],
     ['frame p99 ≤ 1 ms', largest.frame.p99Ms <= 1, `${largest.frame.p99Ms.toFixed(3)} ms`],
     ['default search ≥ 5× brute at recall ≥ 0.95', largest.search.speedupVsBrute >= 5 && largest.search.recall >= 0.95, `${largest.search.speedupVsBrute.toFixed(1)}×, recall ${largest.search.recall.toFixed(3)}`],

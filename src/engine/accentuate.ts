@@ -10,6 +10,7 @@ import {
 } from './types.ts';
 import { J, JOINT_COUNT, LEFT_ARM, PARENTS, RIGHT_ARM, POSE_FLOATS } from './skeleton.ts';
 import type { KnnIndex, SearchBackend } from './search/index-types.ts';
+import { DEFAULT_BACKEND } from './search/build.ts';
 import { alignmentWeights, kovarYaw, rotateYaw } from './align.ts';
 import { blendPoses, inverseDistanceWeights } from './blend.ts';
 import { ewmaStep, matchWeight, MW_DIST, MW_MIN, MW_SCALE, MW_STEPS, MW_STEP_WEIGHT, MW_WEIGHT } from './smooth.ts';
@@ -90,6 +91,13 @@ export interface AccentuatorOptions {
   buildIndex: (backend: SearchBackend | undefined, features: MotionDatabase['left'], keep: Uint8Array | null) => KnnIndex;
   backend?: SearchBackend;
   params?: Partial<AccentParams>;
+  /**
+   * Build the default (exact) index off the critical path: every (re)build first installs the exact
+   * brute-force scan, which costs nothing to build and returns the very same rows, and upgradeIndex()
+   * then builds the real index one hand per call, between frames (the Worker does this, so the first pose
+   * does not wait for the trees). Other backends are built at once as usual.
+   */
+  deferIndex?: boolean;
 }
 
 const MAX_K = 64;
@@ -141,6 +149,8 @@ export class Accentuator implements PoseSolver {
   private backendName: SearchBackend | undefined;
   private indexL!: KnnIndex;
   private indexR!: KnnIndex;
+  /** Hands whose deferred index is still the brute-force stand-in (deferIndex). */
+  private pendingHands = 0;
   private readonly featuriser: LiveFeaturiser;
   private body: BodyCalibration = { ...DEFAULT_BODY };
   /** Height and proportions learnt from the searchable clips only: a held-out trial teaches nothing. */
@@ -243,9 +253,27 @@ export class Accentuator implements PoseSolver {
       this.searchLeft = w > 0 ? withHeadHeight(this.db.left, this.headHeights, w) : this.db.left;
       this.searchRight = w > 0 ? withHeadHeight(this.db.right, this.headHeights, w) : this.db.right;
     }
-    this.indexL = this.opts.buildIndex(backend, this.searchLeft, keep);
-    this.indexR = this.opts.buildIndex(backend, this.searchRight, keep);
+    const defer = this.opts.deferIndex === true && (backend === undefined || backend === DEFAULT_BACKEND);
+    const now = defer ? 'brute' : backend;
+    this.indexL = this.opts.buildIndex(now, this.searchLeft, keep);
+    this.indexR = this.opts.buildIndex(now, this.searchRight, keep);
+    this.pendingHands = defer ? 2 : 0;
   }
+
+  /**
+   * deferIndex: builds the next hand's real index in place of its brute-force stand-in. Returns true while
+   * a hand is still waiting. Both are exact, so the poses before, between and after are the same.
+   */
+  upgradeIndex(): boolean {
+    if (this.pendingHands === 0) return false;
+    const left = this.pendingHands === 2;
+    const index = this.opts.buildIndex(this.backendName, left ? this.searchLeft : this.searchRight, this.keep);
+    if (left) this.indexL = index; else this.indexR = index;
+    return --this.pendingHands > 0;
+  }
+
+  /** True while a deferred index is still being stood in for by the brute-force scan. */
+  get indexPending(): boolean { return this.pendingHands > 0; }
 
   /** Height and bone proportions from the clips that `keep` leaves searchable, and the bones rescaled. */
   private learnProportions(keep: Uint8Array | null): void {
@@ -274,7 +302,8 @@ export class Accentuator implements PoseSolver {
     for (const j of ARM_BONES) this.lengths[j] *= k;
   }
 
-  get backend(): string { return this.indexL.backend; }
+  /** The backend searched once any deferred build is done. */
+  get backend(): string { return this.pendingHands > 0 ? (this.backendName ?? DEFAULT_BACKEND) : this.indexL.backend; }
 
   /** The height (m) the database's features are at (its searchable subjects' mean): queries are scaled to it. */
   get referenceHeight(): number { return this.refHeight; }

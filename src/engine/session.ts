@@ -28,6 +28,9 @@ export interface EngineSession extends PoseSolver {
   keepWindows(keep: Uint8Array | null): void;
   /** The windows currently searched (1) and left out (0); null when all are searched. */
   readonly kept: Uint8Array | null;
+  /** deferIndex: builds the next deferred hand index; true while one is still pending (Accentuator.upgradeIndex). */
+  upgradeIndex(): boolean;
+  readonly indexPending: boolean;
 }
 
 export const SEARCH_BACKENDS: readonly SearchBackend[] = [
@@ -46,13 +49,17 @@ function indexFor(backend: SearchBackend | undefined, features: MotionDatabase['
   return buildIndex(b, sub, { rowMap });
 }
 
-export function createEngine(db: MotionDatabase, opts: { params?: SessionParams; backend?: string; ik?: PoseSolver } = {}): EngineSession {
+/**
+ * `deferIndex`: the default index is built off the critical path (AccentuatorOptions.deferIndex): the
+ * engine answers at once through the exact brute-force scan, the host calls upgradeIndex() between frames.
+ */
+export function createEngine(db: MotionDatabase, opts: { params?: SessionParams; backend?: string; ik?: PoseSolver; deferIndex?: boolean } = {}): EngineSession {
   const ik = opts.ik ?? new IkSolver();
   let backend: SearchBackend | undefined = isBackend(opts.backend) ? opts.backend : isBackend(opts.params?.backend) ? opts.params.backend as SearchBackend : undefined;
   let keep: Uint8Array | null = null;
   let buildMs = 0;
   const t0 = performance.now();
-  const acc = new Accentuator(db, { ik, backend, params: opts.params, buildIndex: indexFor });
+  const acc = new Accentuator(db, { ik, backend, params: opts.params, buildIndex: indexFor, deferIndex: opts.deferIndex });
   buildMs = performance.now() - t0;
 
   const rebuild = () => {
@@ -95,5 +102,12 @@ export function createEngine(db: MotionDatabase, opts: { params?: SessionParams;
     },
     keepWindows(k: Uint8Array | null) { keep = k; rebuild(); acc.reset(); },
     get kept() { return keep; },
+    upgradeIndex() {
+      const t = performance.now();
+      const more = acc.upgradeIndex();
+      buildMs += performance.now() - t;
+      return more;
+    },
+    get indexPending() { return acc.indexPending; },
   };
 }

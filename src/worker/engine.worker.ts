@@ -63,9 +63,25 @@ const fetchDb = (url: string) => fetchMotionDatabase(url, (u) => fetch(u, { sign
 
 function engineFor(db: Awaited<ReturnType<typeof fetchDb>>['db']): EngineSession {
   const { crossfadeSeconds: _c, ...engineParams } = params;
-  const e = createEngine(db, { params: engineParams, backend: (params.backend as string) || undefined });
+  // The search trees are built after the first answers (deferIndex, scheduleUpgrade below): until then the
+  // exact brute-force scan answers with the same results, so the first pose waits for nothing but the read.
+  const e = createEngine(db, { params: engineParams, backend: (params.backend as string) || undefined, deferIndex: true });
   if (body) e.setBody(body);
   return e;
+}
+
+// The current source's sessions whose trees are still to be built: one hand's index per task, so frames
+// (messages or shared-memory wake-ups) run in between.
+let deferred: EngineSession[] = [];
+let upgradeScheduled = false;
+function scheduleUpgrade(): void {
+  if (upgradeScheduled || !deferred.some((e) => e.indexPending)) return;
+  upgradeScheduled = true;
+  setTimeout(() => {
+    upgradeScheduled = false;
+    deferred.find((e) => e.indexPending)?.upgradeIndex();
+    scheduleUpgrade();
+  }, 0);
 }
 
 /** Makes `next` the source: warmed on the recent input, then faded in from what is on screen. */
@@ -73,6 +89,8 @@ function activate(next: Source): void {
   history.replay(next.solver, solved);
   if (source) crossfade.begin();
   source = next;
+  deferred = next.auto ? next.auto.activities.map((a) => a.session) : next.engine ? [next.engine] : [];
+  scheduleUpgrade();
 }
 
 async function load(id: number, url: string): Promise<void> {
@@ -121,7 +139,7 @@ function setParams(p: Record<string, unknown>): void {
   params = { ...params, ...p };
   const { crossfadeSeconds: c, ...rest } = p;
   if (typeof c === 'number') { crossfade.setSeconds(c); source?.auto?.crossfade.setSeconds(c); }
-  if (Object.keys(rest).length) source?.solver.setParams(rest);
+  if (Object.keys(rest).length) { source?.solver.setParams(rest); scheduleUpgrade(); }
 }
 
 scope.onmessage = (e: MessageEvent<ToWorker>) => {
@@ -131,7 +149,7 @@ scope.onmessage = (e: MessageEvent<ToWorker>) => {
     case 'auto': void loadAuto(m.id, m.databases); break;
     case 'params': setParams(m.params as Record<string, unknown>); break;
     case 'body': body = m.body; source?.solver.setBody(m.body); break;
-    case 'exclude': exclude = m; source?.engine?.excludeClip(m.clip, m.from, m.to); break;
+    case 'exclude': exclude = m; source?.engine?.excludeClip(m.clip, m.from, m.to); scheduleUpgrade(); break;
     case 'reset': source?.solver.reset(); history.clear(); crossfade.reset(); break;
     case 'shared': stopShared?.(); stopShared = serveShared(m.channels, solveShared); break;
     case 'crash': throw new Error('crash requested by test hook');
