@@ -21,17 +21,18 @@ import { applyWorkload, stats, workload } from './workload.ts';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
 
-interface Args { json: string | null; frames: number; db: string | null; k: number }
+interface Args { json: string | null; frames: number; db: string | null; k: number; quick: boolean }
 function parseArgs(argv: string[]): Args {
-  const a: Args = { json: null, frames: 10000, db: null, k: DEFAULT_ACCENT_PARAMS.kLeft };
+  const a: Args = { json: null, frames: 10000, db: null, k: DEFAULT_ACCENT_PARAMS.kLeft, quick: false };
   for (let i = 0; i < argv.length; i++) {
     const v = argv[i];
     if (v === '--json') a.json = argv[++i];
     else if (v === '--frames') a.frames = Number(argv[++i]);
     else if (v === '--db') a.db = argv[++i];
     else if (v === '--k') a.k = Number(argv[++i]);
+    else if (v === '--quick') a.quick = true;
     else if (v === '--help' || v === '-h') {
-      console.log('usage: npm run bench -- [--json FILE] [--frames N] [--db NAME] [--k K]');
+      console.log('usage: npm run bench -- [--json FILE] [--frames N] [--db NAME] [--k K] [--quick: the default and brute backends only in the backend table]');
       process.exit(0);
     } else { console.error(`unknown argument ${v}`); process.exit(2); }
   }
@@ -146,7 +147,7 @@ async function benchDatabase(name: string, file: string, args: Args) {
     const hand = weight > 0 ? withHeadHeight(h, heights, weight) : h;
     return leaveOneGroupOut(hand, group, groups, (row) => row % step === 0);
   });
-  const search = benchSearchFolds(folds, args.k);
+  const search = benchSearchFolds(folds, args.k, args.quick ? { variants: ['brute', 'flat-kdtree'] } : {});
   const queryCount = folds.reduce((n, f) => n + f.queries.length / f.features.dims, 0);
   // The engine's index is the default backend in its default (exact) mode.
   const defaultName = engine.backend || DEFAULT_BACKEND;

@@ -25,10 +25,12 @@ import { buildFlatTree } from './flat-tree.ts';
 import { candidatesOf, checkFeatures, pcaDimsOf, rowMapOf } from './common.ts';
 import { rerank } from './rerank.ts';
 
-// Measured on basketball (docs/search.md): splitting on the 3 leading components halves the work against
-// splitting on any; one residual-norm coordinate leaves the median as it is and cuts the p99 by ~40% (the far
-// queries, whose distance lies mostly outside the PCA subspace, are the ones it prunes); 32-row leaves.
-export const FLAT_KDTREE_DEFAULTS = { leafSize: 32, residualBlocks: 1, candidates: 32, exact: true, splitDims: 3 };
+// Measured on basketball (docs/search.md): a fresh 16-component PCA of the indexed rows (the database stores
+// 12), splits on the 4 leading components and 48-row leaves took the engine's own queries from 0.18× to 0.10×
+// the brute-force scan (issue 16; the build costs more, but the Worker builds the trees off the critical
+// path); one residual-norm coordinate leaves the median as it is and cuts the p99 (the far queries, whose
+// distance lies mostly outside the PCA subspace, are the ones it prunes).
+export const FLAT_KDTREE_DEFAULTS = { leafSize: 48, residualBlocks: 1, candidates: 32, exact: true, splitDims: 4, pcaDims: 16 };
 
 /** Everything one index's queries read, in one object shape shared by all indexes. */
 class FlatKdState {
@@ -127,7 +129,8 @@ export function buildFlatKdTree(features: HandFeatures, options?: SearchOptions)
   const exact = options?.exact ?? FLAT_KDTREE_DEFAULTS.exact;
   const leafSize = Math.max(1, Math.floor(options?.leafSize ?? FLAT_KDTREE_DEFAULTS.leafSize));
   const C = candidatesOf(options, FLAT_KDTREE_DEFAULTS.candidates);
-  const proj: Projection = buildProjection(features, pcaDimsOf(features, options), options?.residualBlocks ?? FLAT_KDTREE_DEFAULTS.residualBlocks);
+  const pcaDims = pcaDimsOf(features, { pcaDims: Math.min(features.dims, options?.pcaDims ?? FLAT_KDTREE_DEFAULTS.pcaDims) });
+  const proj: Projection = buildProjection(features, pcaDims, options?.residualBlocks ?? FLAT_KDTREE_DEFAULTS.residualBlocks);
   const B = proj.coords;
   const splitDims = Math.max(1, Math.min(B, Math.floor(options?.splitDims ?? FLAT_KDTREE_DEFAULTS.splitDims)));
   const tree = buildFlatTree(proj.points, n, B, leafSize, splitDims);
