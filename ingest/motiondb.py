@@ -1,4 +1,4 @@
-"""The `.cmdb` writer and reader (docs/motiondb-format.md, version 1).
+"""The `.cmdb` writer and reader (docs/motiondb-format.md, version 2).
 
 The reader is used by the tests and by `--check`; the engine has its own (src/engine/motiondb.ts),
 and both are held to tests/vectors/.
@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 MAGIC = b"CMDB"
-VERSION = 1
+VERSION = 2
+CRC_AT = 16  # the checksum covers every byte of the file except its own field [16, 20)
 HEADER = 32
 ENTRY = 24
 F32, I16Q, I32, UTF8 = 1, 2, 3, 4
@@ -104,9 +105,14 @@ def encode(sections: list[Section]) -> bytes:
     buf[HEADER:HEADER + len(table)] = table
     for off, data in chunks:
         buf[off:off + len(data)] = data
-    crc = zlib.crc32(bytes(buf[HEADER:])) & 0xFFFFFFFF
-    buf[0:HEADER] = struct.pack("<4sIIII12x", MAGIC, VERSION, total, n, crc)
+    buf[0:HEADER] = struct.pack("<4sIIII12x", MAGIC, VERSION, total, n, 0)
+    buf[CRC_AT:CRC_AT + 4] = struct.pack("<I", checksum(bytes(buf)))
     return bytes(buf)
+
+
+def checksum(data: bytes) -> int:
+    """CRC-32 of bytes [0, 16) then [20, end): the whole file but the checksum field."""
+    return zlib.crc32(data[CRC_AT + 4:], zlib.crc32(data[:CRC_AT])) & 0xFFFFFFFF
 
 
 def write_atomic(path: Path, data: bytes) -> None:
@@ -161,9 +167,11 @@ def read(data: bytes) -> Database:
         raise FormatError(f"unknown version {version}")
     if total != len(data):
         raise FormatError(f"fileBytes {total} but the buffer has {len(data)}")
+    if any(data[20:HEADER]):
+        raise FormatError("reserved header bytes 20–31 are not zero")
     if HEADER + ENTRY * n > total:
         raise FormatError("section table past the end")
-    if zlib.crc32(data[HEADER:]) & 0xFFFFFFFF != crc:
+    if checksum(data) != crc:
         raise FormatError("checksum mismatch")
     secs: dict[str, tuple[int, int, int, int, float]] = {}
     for k in range(n):

@@ -10,7 +10,7 @@ import zlib from 'node:zlib';
 import { describe, expect, it } from 'vitest';
 import { crc32 } from '../src/engine/crc32.ts';
 import {
-  CMDB_ENTRY_BYTES, CMDB_HEADER_BYTES, fetchMotionDatabase, inspectMotionDatabase, MotionDbError, MotionDbLoadError,
+  CMDB_ENTRY_BYTES, CMDB_HEADER_BYTES, CMDB_VERSION, cmdbChecksum, fetchMotionDatabase, inspectMotionDatabase, MotionDbError, MotionDbLoadError,
   readMotionDatabase, type FetchLike, type MotionDbErrorCode,
 } from '../src/engine/motiondb.ts';
 import { windowPoseRow } from '../src/engine/dbtypes.ts';
@@ -42,10 +42,11 @@ function encode(sections: RawSection[]): Uint8Array {
     out.set(s.data, offsets[i]);
   });
   out.set([0x43, 0x4d, 0x44, 0x42], 0);
-  dv.setUint32(4, 1, true);
+  dv.setUint32(4, 2, true);
   dv.setUint32(8, total, true);
   dv.setUint32(12, sections.length, true);
-  dv.setUint32(16, crc32(out, 0, CMDB_HEADER_BYTES, total), true);
+  // The checksum of every byte but its own field: [0, 16) then [20, end), chained (format version 2).
+  dv.setUint32(16, crc32(out, crc32(out, 0, 0, 16), 20, total), true);
   return out;
 }
 
@@ -60,7 +61,7 @@ function synthetic(n = 10, f = 40, p = 12): Synthetic {
   const D = 81;
   const half = f >> 1;
   const meta = {
-    format: 'cmdb', version: 1, name: 'synthetic', kind: 'activity', activity: 'test', style: null,
+    format: 'cmdb', version: 2, name: 'synthetic', kind: 'activity', activity: 'test', style: null,
     licence: 'test', attribution: 'generated in tests/motiondb.test.ts', sources: ['test'],
     sampleRate: 90, windowSize: 9, strideFrames: 4, featureFrame: 'head', featureDims: D, pcaDims: p,
     groups: [{ name: 'position', start: 0, length: 27 }, { name: 'velocity', start: 27, length: 27 }, { name: 'acceleration', start: 54, length: 27 }],
@@ -107,7 +108,7 @@ function u32(b: Uint8Array, at: number, v?: number): number {
   if (v !== undefined) dv.setUint32(at, v, true);
   return dv.getUint32(at, true);
 }
-const fixCrc = (b: Uint8Array) => { u32(b, 16, crc32(b, 0, CMDB_HEADER_BYTES, b.length)); return b; };
+const fixCrc = (b: Uint8Array) => { u32(b, 16, cmdbChecksum(b)); return b; };
 function entryAt(b: Uint8Array, tag: string): number {
   const i = inspectMotionDatabase(b).sections.findIndex((s) => s.tag === tag);
   if (i < 0) throw new Error(`no ${tag}`);
@@ -227,7 +228,20 @@ describe('readMotionDatabase on a synthetic database', () => {
     const layout = inspectMotionDatabase(s.bytes);
     expect(layout.sections.map((x) => x.tag)).toEqual(['META', 'NORM', 'FTLH', 'FTRH', 'PCAB', 'PCLH', 'PCRH', 'WIND', 'WAUG', 'POSE', 'HEAD']);
     expect(layout.fileBytes).toBe(s.bytes.length);
-    expect(layout.crc32).toBe(crc32(s.bytes, 0, 32));
+    expect(layout.crc32).toBe(crc32(s.bytes, crc32(s.bytes, 0, 0, 16), 20));
+    expect(CMDB_VERSION).toBe(2);
+  });
+
+  it('sections with tags it does not know are skipped, still bounds-checked and checksummed (the format grows by tags)', () => {
+    const layout = inspectMotionDatabase(s.bytes);
+    const sections = layout.sections.map((x) => ({ ...x, data: s.bytes.slice(x.offset, x.offset + x.byteLength) }));
+    const extra = encode([...sections, { tag: 'XTRA', dtype: 1, data: f32Bytes([1, 2, 3]), count: 3 }]);
+    const db = readMotionDatabase(extra);
+    expect(db.left.features).toEqual(readMotionDatabase(s.bytes).left.features);
+    expect(inspectMotionDatabase(extra).sections.map((x) => x.tag)).toContain('XTRA');
+    const bad = extra.slice();
+    bad[bad.length - 1] ^= 1; // inside XTRA
+    expectCode(bad, 'checksum');
   });
 
   // How fast is measured by `npm run bench` (load + index build), not asserted here: a timed test flakes.
@@ -256,11 +270,50 @@ function corruptionSuite(label: string, load: () => Uint8Array) {
       expectCode(new TextEncoder().encode('<!doctype html><html><body>index</body></html>'), 'bad-magic', /HTML page/);
     });
 
-    it('unknown-version: version 2', () => {
-      const b = load().slice();
-      u32(b, 4, 2);
-      expectCode(fixCrc(b), 'unknown-version', /version 2/);
+    it('unknown-version: versions 1 (header outside the checksum) and 3', () => {
+      for (const v of [1, 3]) {
+        const b = load().slice();
+        u32(b, 4, v);
+        expectCode(fixCrc(b), 'unknown-version', new RegExp(`version ${v}; this reader knows version 2 only`));
+      }
     });
+
+    it('bad-header: a reserved header byte that is not zero (even with a valid CRC)', () => {
+      const b = load().slice();
+      b[27] = 1;
+      expectCode(fixCrc(b), 'bad-header', /header byte 27 is 0x01/);
+    });
+
+    it('every byte counts: 1,000 random 4-byte overwrites within the first 256 bytes are all rejected (200 on a multi-MB file)', () => {
+      // The experiment of issue 16: in version 1 the 32-byte header lay outside the CRC and 37 of 1,000
+      // such overwrites were accepted. A fixed seed, so a failure names a reproducible overwrite.
+      const b = load(), c = b.slice();
+      let seed = 0x2545f491;
+      const rand = () => { seed ^= seed << 13; seed ^= seed >>> 17; seed ^= seed << 5; return (seed >>> 0) / 2 ** 32; };
+      const accepted: string[] = [];
+      // The control re-reads whole files: on the small ones only (it needs no 3 MB database to show it).
+      // Each rejection of a structurally valid overwrite costs a CRC of the whole file: 200 on basketball's 3 MB.
+      const withControl = b.length < 1 << 20, trials = withControl ? 1000 : 200;
+      let changed = 0, control = 0;
+      for (let t = 0; t < trials; t++) {
+        const at = Math.floor(rand() * (256 - 4));
+        for (let k = 0; k < 4; k++) c[at + k] = Math.floor(rand() * 256);
+        const crcField = c.slice(16, 20);
+        if (c.subarray(at, at + 4).some((v, k) => v !== b[at + k])) {
+          changed++;
+          try { readMotionDatabase(c); accepted.push(`offset ${at}`); } catch (e) { expect(e).toBeInstanceOf(MotionDbError); }
+          // Negative control: the same overwrite with the checksum recomputed afterwards (a file whose
+          // checksum protects nothing) must sometimes pass, or this experiment could not see a gap.
+          if (withControl && (at >= 20 || at + 4 <= 16)) { try { readMotionDatabase(fixCrc(c)); control++; } catch { /* rejected by a structural check */ } }
+        }
+        c.set(crcField, 16);
+        c.set(b.subarray(at, at + 4), at); // restore: one overwrite at a time
+      }
+      expect(c).toEqual(b);
+      expect(changed).toBeGreaterThan(0.9 * trials);
+      expect(accepted).toEqual([]);
+      if (withControl) expect(control).toBeGreaterThan(0);
+    }, 180_000);
 
     it('truncated: by 1 byte, by half, below the header, and a file with trailing bytes', () => {
       const b = load();
@@ -294,17 +347,23 @@ function corruptionSuite(label: string, load: () => Uint8Array) {
       expectCode(edit((c) => { const a = entryAt(c, 'PCLH'), d = entryAt(c, 'PCRH'); u32(c, d + 8, u32(c, a + 8)); }), 'bad-section', /overlap/);
       expectCode(edit((c) => u32(c, entryAt(c, 'META') + 8, 32)), 'bad-section', /inside the header and section table/);
       expectCode(edit((c) => new DataView(c.buffer).setFloat32(entryAt(c, 'POSE') + 20, 0, true)), 'bad-section', /POSE.*scale 0/);
-      expectCode(edit((c) => u32(c, 12, 100000)), 'bad-section', /section table of 100000 entries/);
+      expectCode(edit((c) => u32(c, 12, 10_000_000)), 'bad-section', /section table of 10000000 entries/);
     });
 
     it('checksum: one flipped payload byte', () => {
       const b = load().slice();
       const pose = inspectMotionDatabase(b).sections.find((x) => x.tag === 'POSE')!;
       b[pose.offset + (pose.byteLength >> 1)] ^= 0x10;
-      expectCode(b, 'checksum', /CRC-32 of bytes \[32, \d+\) is 0x[0-9a-f]{8} but the header says 0x[0-9a-f]{8}/);
+      expectCode(b, 'checksum', /CRC-32 of the file \(all bytes but the checksum field \[16, 20\)\) is 0x[0-9a-f]{8} but the header says 0x[0-9a-f]{8}/);
       const t = load().slice();
       t[40] ^= 1; // in the section table (a tag or dtype byte): also covered
       expect(() => readMotionDatabase(t)).toThrow(MotionDbError);
+      const h = load().slice();
+      u32(h, 12, u32(h, 12) - 1); // the header's section count, the table still valid without its last entry
+      expectCode(h, 'checksum');
+      const c = load().slice();
+      c[17] ^= 0x40; // the checksum field itself
+      expectCode(c, 'checksum');
     });
 
     it('missing-section: a required section removed from the table (CRC rewritten)', () => {
@@ -355,6 +414,9 @@ function corruptionSuite(label: string, load: () => Uint8Array) {
 
 corruptionSuite('the synthetic database', () => synthetic().bytes);
 if (existsSync(TINY)) corruptionSuite('tests/vectors/tiny.cmdb', () => new Uint8Array(readFileSync(TINY)));
+// The largest shipped database, the one issue 16's overwrite experiment was run on.
+const LARGEST = join(ROOT, 'public/motiondb/basketball.cmdb');
+if (existsSync(LARGEST)) corruptionSuite('public/motiondb/basketball.cmdb', () => new Uint8Array(readFileSync(LARGEST)));
 else it.skip('corruptions of tests/vectors/tiny.cmdb (skipped: the Python side has not generated it yet)', () => {});
 
 describe('the optional CONT section (foot contacts)', () => {

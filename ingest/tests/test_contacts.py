@@ -112,7 +112,7 @@ def _with_section(data: bytes, tag: str, fn) -> bytes:
         if b[at:at + 4] == tag.encode():
             off, cnt = struct.unpack_from("<I", b, at + 8)[0], struct.unpack_from("<I", b, at + 16)[0]
             fn(b, at, off, cnt)
-    struct.pack_into("<I", b, 16, zlib.crc32(bytes(b[32:])) & 0xFFFFFFFF)
+    struct.pack_into("<I", b, 16, mdb.checksum(bytes(b)))
     return bytes(b)
 
 

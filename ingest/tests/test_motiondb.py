@@ -15,9 +15,10 @@ from .conftest import VECTORS
 def test_layout_of_tiny():
     data = (VECTORS / "tiny.cmdb").read_bytes()
     magic, version, total, n, crc = struct.unpack_from("<4sIIII", data)
-    assert magic == b"CMDB" and version == 1 and total == len(data) and n == 12
+    assert magic == b"CMDB" and version == 2 and total == len(data) and n == 12
     assert data[20:32] == bytes(12)
-    assert crc == zlib.crc32(data[32:])
+    # every byte but the checksum field itself [16, 20)
+    assert crc == zlib.crc32(data[20:], zlib.crc32(data[:16]))
     tags = []
     end = 32 + 24 * n
     for k in range(n):
@@ -41,7 +42,7 @@ def test_quantise_error_bound():
 
 @pytest.mark.parametrize("mutate,msg", [
     (lambda b: b.__setitem__(slice(0, 4), b"XMDB"), "magic"),
-    (lambda b: b.__setitem__(slice(4, 8), struct.pack("<I", 2)), "version"),
+    (lambda b: b.__setitem__(slice(4, 8), struct.pack("<I", 3)), "version"),
     (lambda b: b.__setitem__(100, b[100] ^ 1), "checksum"),
 ])
 def test_reader_rejects(mutate, msg):

@@ -1,4 +1,4 @@
-// Reader for the `.cmdb` motion database (docs/motiondb-format.md, version 1), written by the Python ingest.
+// Reader for the `.cmdb` motion database (docs/motiondb-format.md, version 2), written by the Python ingest.
 //
 // The reader trusts nothing: a database arrives over the network, possibly cut short by a dropped
 // connection, replaced by an HTML error page, or built by a different ingest version. Every check the
@@ -22,9 +22,10 @@ export type MotionDbErrorCode =
   | 'bad-section'
   | 'checksum'
   | 'missing-section'
-  | 'bad-meta';
+  | 'bad-meta'
+  | 'bad-header';
 
-/** The bytes are not a valid version-1 `.cmdb` database. */
+/** The bytes are not a valid version-2 `.cmdb` database. */
 export class MotionDbError extends Error {
   readonly code: MotionDbErrorCode;
   constructor(code: MotionDbErrorCode, message: string) {
@@ -48,7 +49,9 @@ export class MotionDbLoadError extends Error {
 }
 
 export const CMDB_MAGIC = 'CMDB';
-export const CMDB_VERSION = 1;
+export const CMDB_VERSION = 2;
+/** Where the header's CRC-32 field sits: the checksum covers every other byte of the file. */
+export const CMDB_CRC_OFFSET = 16;
 export const CMDB_HEADER_BYTES = 32;
 export const CMDB_ENTRY_BYTES = 24;
 
@@ -60,7 +63,11 @@ export const DTYPE_UTF8 = 4;
 const DTYPE_NAMES: Record<number, string> = { 1: 'float32', 2: 'int16 quantised', 3: 'int32', 4: 'utf-8' };
 const ELEMENT_BYTES: Record<number, number> = { 1: 4, 2: 2, 3: 4, 4: 1 };
 
-/** Every section version 1 requires, with the dtype it must have. */
+/**
+ * Every section version 2 requires, with the dtype it must have. Sections with other tags are allowed and
+ * skipped (the format grows by tagged sections: a reader takes what it knows), but they are still bounds-,
+ * alignment- and overlap-checked and covered by the checksum.
+ */
 export const REQUIRED_SECTIONS: Readonly<Record<string, number>> = {
   META: DTYPE_UTF8,
   NORM: DTYPE_F32,
@@ -180,7 +187,10 @@ function parseLayout(bytes: Uint8Array): CmdbLayout {
       : `file is ${n} bytes but its header says ${fileBytes}: ${n - fileBytes} unexpected trailing bytes`);
   }
   const sectionCount = dv.getUint32(12, true);
-  const stored = dv.getUint32(16, true);
+  const stored = dv.getUint32(CMDB_CRC_OFFSET, true);
+  for (let i = 20; i < CMDB_HEADER_BYTES; i++) {
+    if (bytes[i] !== 0) fail('bad-header', `header byte ${i} is 0x${bytes[i].toString(16).padStart(2, '0')}; bytes 20–31 are reserved and must be zero`);
+  }
   const tableEnd = CMDB_HEADER_BYTES + CMDB_ENTRY_BYTES * sectionCount;
   if (tableEnd > n) {
     fail('bad-section', `section table of ${sectionCount} entries (${tableEnd - CMDB_HEADER_BYTES} bytes at offset ${CMDB_HEADER_BYTES}) runs past the end of the ${n}-byte file`);
@@ -388,9 +398,9 @@ function readStoredDatabase(buf: ArrayBuffer | Uint8Array): MotionDatabase {
   const bytes = alignedBytes(buf);
   const layout = parseLayout(bytes);
 
-  const actual = crc32(bytes, 0, CMDB_HEADER_BYTES, layout.fileBytes);
+  const actual = cmdbChecksum(bytes);
   if (actual !== layout.crc32) {
-    fail('checksum', `CRC-32 of bytes [${CMDB_HEADER_BYTES}, ${layout.fileBytes}) is 0x${hex8(actual)} but the header says 0x${hex8(layout.crc32)}: the file is corrupt`);
+    fail('checksum', `CRC-32 of the file (all bytes but the checksum field [16, 20)) is 0x${hex8(actual)} but the header says 0x${hex8(layout.crc32)}: the file is corrupt`);
   }
 
   const sec: Record<string, SectionInfo> = {};
@@ -506,6 +516,11 @@ function readContacts(bytes: Uint8Array, s: SectionInfo | undefined, meta: Motio
     out[i] = v;
   }
   return out;
+}
+
+/** The format's checksum: CRC-32 of bytes [0, 16) then [20, fileBytes), i.e. everything but the field itself. */
+export function cmdbChecksum(bytes: Uint8Array): number {
+  return crc32(bytes, crc32(bytes, 0, 0, CMDB_CRC_OFFSET), CMDB_CRC_OFFSET + 4, bytes.length);
 }
 
 function hex8(v: number): string {
