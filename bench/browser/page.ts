@@ -4,12 +4,14 @@
 //   client(url, exchange, frames, pageWorkMs): the app's real EngineClient and engine.worker.ts — the
 //     time from the database request to the first accentuated pose, and post → pose latency in a
 //     requestAnimationFrame loop that posts one replayed input per frame and then keeps the page busy for
-//     pageWorkMs (as the app's drawing does), for one frame exchange ('shared' or 'message').
+//     pageWorkMs (as the app's drawing does), for one frame exchange ('shared' or 'message');
+//   frameCosts(url, frames): this thread's render and skinning costs (frame-costs.ts), for the budget table.
 import { EngineClient, type Exchange } from '../../src/worker/client.ts';
 import { readMotionDatabase } from '../../src/engine/motiondb.ts';
 import { INPUT_FLOATS } from '../../src/engine/types.ts';
 import { stats, workload } from '../workload.ts';
 import type { BenchRequest } from './bench.worker.ts';
+import { frameCosts } from './frame-costs.ts';
 
 let benchWorker: Worker | null = null;
 
@@ -67,5 +69,6 @@ async function client(url: string, exchange: Exchange, frames: number, pageWorkM
   engine: (url: string, frames: number, k: number) => ask({ type: 'frames', url, frames, k }),
   heap: (frames: number) => ask({ type: 'heap', frames }),
   client,
+  frameCosts,
 };
 (window as unknown as { __benchReady: boolean }).__benchReady = true;

@@ -104,6 +104,7 @@ try {
     for (const ex of isolated ? ['shared', 'message'] : ['message']) {
       exchanges[ex] = await page.evaluate(({ url, ex, n, work }) => window.__bench.client(url, ex, n, work), { url, ex, n: args.latencyFrames, work: args.pageWorkMs });
     }
+    const page3 = await page.evaluate(({ url, n }) => window.__bench.frameCosts(url, n), { url, n: 600 });
     // The exchange the client keeps is whichever is faster at p99 here.
     const best = Object.values(exchanges).reduce((a, b) => (b.latency.p99Ms < a.latency.p99Ms ? b : a));
     await context.close();
@@ -114,7 +115,7 @@ try {
       latency: best.latency, exchange: best.exchange, exchanges,
       loadMs: engine.loadMs, fetchMs: engine.fetchMs, readMs: engine.readMs, buildMs: engine.buildMs,
       firstPoseMs: best.firstPoseMs, heapGrowthBytes, heapFrames: args.heapFrames, ...(heapError ? { heapError } : {}),
-      timerResolutionMs: engine.timerResolutionMs,
+      timerResolutionMs: engine.timerResolutionMs, page: page3,
     };
     results.push(r);
     const f = (v, n = 3) => (Number.isFinite(v) ? v.toFixed(n) : String(v));
@@ -122,6 +123,7 @@ try {
     for (const [ex, v] of Object.entries(exchanges)) {
       console.log(`${''.padEnd(28)}${ex.padEnd(8)} latency median ${f(v.latency.medianMs)} ms p99 ${f(v.latency.p99Ms)} ms (page frame ${f(v.pageFrame.medianMs, 1)} ms, page work ${v.pageWorkMs} ms, load ${f(v.loadMs, 0)} ms, first pose ${f(v.firstPoseMs, 0)} ms)`);
     }
+    console.log(`${''.padEnd(28)}page thread (median/p99 ms): avatar update ${f(page3.avatarUpdate.medianMs)}/${f(page3.avatarUpdate.p99Ms)}, render (2 views) ${f(page3.render.medianMs)}/${f(page3.render.p99Ms)}, skinning ${f(page3.skinning.medianMs)}/${f(page3.skinning.p99Ms)}`);
     console.log(`${''.padEnd(28)}stages (median/p99 ms): ${Object.entries(r.stages).map(([s, v]) => `${s} ${f(v.medianMs, 4)}/${f(v.p99Ms, 4)}`).join(', ')}`);
   }
 } finally {

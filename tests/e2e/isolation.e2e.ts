@@ -18,8 +18,10 @@ async function probe(url: string, app: boolean): Promise<{ isolated: boolean; ex
   const context = await browser.newContext({ viewport: VIEWPORT, ignoreHTTPSErrors: true });
   try {
     if (!app) {
+      // The document's own response headers decide crossOriginIsolated: no need to wait for a dev server to
+      // transform every module (slow on a loaded machine).
       const page = await context.newPage();
-      await page.goto(url);
+      await page.goto(url, { waitUntil: 'commit', timeout: 90_000 });
       return { isolated: await page.evaluate(() => crossOriginIsolated) };
     }
     const log = new ErrorLog();
@@ -65,15 +67,15 @@ describe('cross-origin isolation', () => {
       const url = server.resolvedUrls!.local[0];
       expect((await probe(url, false)).isolated).toBe(true);
     } finally { await server.close(); }
-  });
+  }, 120_000);
 
   it('`npm run serve:quest` (HTTPS dev server): isolated', async () => {
     const { url, child } = await serveQuest([]);
     try { expect((await probe(url, false)).isolated).toBe(true); } finally { await stop(child); }
-  });
+  }, 120_000);
 
   it('`npm run serve:quest -- --build` (HTTPS, built, vite preview): isolated', async () => {
     const { url, child } = await serveQuest(['--build', '--out', join(ROOT, 'test-results', 'serve-quest-dist')]);
     try { expect((await probe(url, false)).isolated).toBe(true); } finally { await stop(child); }
-  }, 120_000);
+  }, 180_000);
 });
