@@ -45,6 +45,9 @@ export class ClipReplay {
   private readonly hands: Float32Array; // frames × 6, head-relative
   private readonly centre: Float32Array; // frames × 2 (x, z) to subtract
   private readonly frames: number;
+  /** The re-centring offset the last write() subtracted from the clip's x and z (props placed in the
+   * clip's world, such as its ladder, move by the same). */
+  readonly centreNow = { x: 0, z: 0 };
 
   /** Replays frames [range.from, range.to) of the clip (all of it by default). */
   constructor(db: MotionDatabase, clipIndex: number, placeAt: { x: number; z: number } = { x: 0, z: 0 },
@@ -86,6 +89,7 @@ export class ClipReplay {
     const h = this.head, hd = this.hands, c = this.centre;
     const lerp = (arr: Float32Array, stride: number, k: number): number => arr[stride * f0 + k] * (1 - a) + arr[stride * f1 + k] * a;
     const cx = lerp(c, 2, 0), cz = lerp(c, 2, 1);
+    this.centreNow.x = cx; this.centreNow.z = cz;
     const hx = lerp(h, 7, 0) - cx, hy = lerp(h, 7, 1), hz = lerp(h, 7, 2) - cz;
     input[IN_TIME] = t;
     input[IN_HEAD_POS] = hx; input[IN_HEAD_POS + 1] = hy; input[IN_HEAD_POS + 2] = hz;

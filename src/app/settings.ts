@@ -61,6 +61,8 @@ export interface DbEntry {
   sources?: string[];
   windows?: number;
   clips?: number;
+  /** A climbing database's ladder, measured by the ingest (src/app/ladder.ts parses it). */
+  ladder?: unknown;
 }
 
 export interface DbIndex { version: number; databases: DbEntry[] }

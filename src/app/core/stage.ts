@@ -8,6 +8,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { BagSwing, buildBag, buildMirrorWall, buildRoomShell, Mirror } from '../room.ts';
 import { Panel } from '../panel.ts';
+import { LadderProp } from '../ladder.ts';
 import { CanvasLabel } from '../label.ts';
 
 export type Side = 'left' | 'right';
@@ -39,6 +40,8 @@ export class Stage {
   /** The real bag and its reflection (they swing together). */
   readonly bags: THREE.Object3D[] = [];
   readonly bagSwing: BagSwing;
+  /** The climbing ladder and its reflection (hidden unless the database has one; sinks/ladder.ts places it). */
+  readonly ladder = new LadderProp();
   readonly controllers: Record<Side, ControllerView>;
   readonly debugLabel = new CanvasLabel({ widthM: 0.5, heightM: 0.17, font: 22 });
   readonly messageLabel = new CanvasLabel({ widthM: 0.9, heightM: 0.2, px: 800, font: 30, mono: false });
@@ -73,6 +76,7 @@ export class Stage {
     this.addProp(bag, bagReflected);
     this.bags.push(bag, bagReflected);
     this.bagSwing = new BagSwing(this.bags);
+    this.addProp(this.ladder.real, this.ladder.reflected);
 
     // Panel, labels.
     this.panel = new Panel(0.5);

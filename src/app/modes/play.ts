@@ -17,6 +17,8 @@ import { BroadcastTransport } from '../broadcast.ts';
 import { StreamSink } from '../stream-out.ts';
 import { RelaySender } from '../relay-client.ts';
 import { ClipSource } from '../sources/clip.ts';
+import { LadderSink } from '../sinks/ladder.ts';
+import { parseClipLadders, parseLadder, type ClipLadder } from '../ladder.ts';
 import { LiveSource } from '../sources/live.ts';
 import { rayFromPose, XrSessionSource } from '../sources/xr-session.ts';
 import { MESSAGE_LABEL_HOME } from '../core/stage.ts';
@@ -48,6 +50,11 @@ export class PlayMode implements Mode {
   readonly stream: StreamSink;
   /** The relay room spectators join by its code (src/relay/). */
   readonly relay: RelaySender;
+  /** Places the climbing ladder (shown when the database has one). */
+  readonly ladder: LadderSink;
+  /** The replayed clip's own ladder (desktop replay of a climbing database). */
+  private replayLadder: ClipLadder | null = null;
+  private ladderKey = '';
   /** Rows other features add to the panel (see PanelRow); redrawn by panelDirty(). */
   readonly panelRows: PanelRow[] = [];
   /** Handlers for panel ids by prefix, tried before the built-in ones (e.g. 'relay:' → the relay's). */
@@ -77,7 +84,10 @@ export class PlayMode implements Mode {
     this.relay = new RelaySender();
     this.relay.onChange = () => this.panelDirty();
     this.stream = new StreamSink([this.relay, new BroadcastTransport()]);
-    this.sinks = [core.avatars, core.room, this.stream];
+    this.ladder = new LadderSink(core.stage.ladder, {
+      replayCentre: () => this.clip.replay?.centreNow ?? null, height: () => this.settings.height,
+    });
+    this.sinks = [core.avatars, core.room, this.ladder, this.stream];
     this.engine.on('status', (s) => this.onEngineStatus(s));
     this.engine.on('error', (s) => this.onEngineError(s));
     this.applyBody();
@@ -231,6 +241,7 @@ export class PlayMode implements Mode {
     const engine = this.engine, state = this.core.state, msg = this.core.messages;
     if (!entry) return;
     this.settings.database = name;
+    this.replayLadder = null; // until this database's replay clip is known
     if (entry.kind === 'style') { this.settings.family = entry.activity; if (entry.style && !opts.keepStyle) this.settings.style = entry.style; }
     if (this.retry.timer) clearTimeout(this.retry.timer);
     if (this.retry.name !== name) this.retry = { name, attempt: 0, timer: 0 };
@@ -270,6 +281,8 @@ export class PlayMode implements Mode {
       if (token !== this.loadToken) return;
       const { clip, heldOut, from, to } = chooseReplayClip(db);
       this.clip.set(new ClipReplay(db, clip, undefined, { from, to }));
+      this.replayLadder = parseClipLadders(db.meta).find((c) => c.clip === clip) ?? null;
+      this.syncLadder();
       state.replayHeldOut = heldOut;
       state.replayClip = this.clip.replay!.clip.name;
       engine.exclude(heldOut ? clip : null, { from, to });
@@ -373,6 +386,7 @@ export class PlayMode implements Mode {
     const entry = this.databases.find((d) => d.name === s.database);
     const boxing = !entry || entry.activity === 'boxing';
     for (const b of stage.bags) b.visible = boxing;
+    this.syncLadder();
     // On the spot the user's head does not travel as the matched clips do: predict the legs in the body.
     this.engine.setParams({ strength: s.strength, crossfadeSeconds: s.crossfade, smoothLegsInWorld: !(s.seated && s.seatedTravel === 'spot') });
     this.live.exaggeration.set(s.exaggeration, s.height);
@@ -386,6 +400,16 @@ export class PlayMode implements Mode {
     const shown = { avatars: s.avatars, legs: s.legs, mirror: s.mirror, strength: s.strength, exaggeration: s.exaggeration, seated: s.seated, crossfade: s.crossfade };
     const json = JSON.stringify(shown);
     if (json !== this.lastSettings) { this.lastSettings = json; this.core.emit('settings', shown); }
+  }
+
+  /** The ladder of the current database (if it has one): the user's in a headset, the replayed clip's own on the desktop. */
+  private syncLadder(): void {
+    const entry = this.databases.find((d) => d.name === this.settings.database);
+    const spec = parseLadder(entry?.ladder), own = this.session ? null : this.replayLadder;
+    const key = JSON.stringify([spec, own?.clip ?? null, this.session !== null]);
+    if (key === this.ladderKey) return;
+    this.ladderKey = key;
+    this.ladder.set(spec, own);
   }
 
   /** The panel shows the current settings, databases, rows and status again. */
@@ -458,6 +482,7 @@ export class PlayMode implements Mode {
       this.core.emit('calibration', { height: s.height, armSpan: s.armSpan });
       // The arms can't be out while aiming at the button: the press arms the T-pose detector.
       this.tpose.start(this.live.inputFrame[IN_TIME], s.height);
+      this.ladder.reanchor(); // the user's ladder stands at their new height's distance, in front of where they are now
       this.core.messages.note(`calibrated height ${s.height.toFixed(2)} m; now hold a T-pose (arms out, level) to measure the arm span`);
     } else return;
     this.applySettings();
@@ -494,6 +519,7 @@ export class PlayMode implements Mode {
       poses: { worker: l ? Array.from(l.pose) : null },
       input: Array.from(inp),
       relay: { state: this.relay.state, room: this.relay.room, spectators: this.relay.spectators, reconnects: this.relay.reconnects, sent: this.relay.sent, dropped: this.relay.dropped },
+      ladder: this.core.stage.ladder.visible ? { placement: this.ladder.placement, shape: this.core.stage.ladder.shape, spec: this.core.stage.ladder.spec } : null,
       wristTargets: {
         left: inp[IN_LEFT_TRACKED] ? three(inp, IN_LEFT_POS) : null,
         right: inp[IN_RIGHT_TRACKED] ? three(inp, IN_RIGHT_POS) : null,
