@@ -170,10 +170,10 @@ export async function pressPanelItem(page: Page, id: string, u = 0.5, input: 'co
 }
 
 /**
- * Counts pixels of a colour class inside rectangles of a PNG, decoding it in the browser (no PNG
+ * Counts pixels of a colour class (the CoolMoves avatar's blue, the ladder's green) inside rectangles of a PNG, decoding it in the browser (no PNG
  * library needed in Node). Returns one count per rectangle.
  */
-export async function countPixels(page: Page, png: Buffer, rects: Array<{ x0: number; y0: number; x1: number; y1: number }>, kind: 'blue'): Promise<number[]> {
+export async function countPixels(page: Page, png: Buffer, rects: Array<{ x0: number; y0: number; x1: number; y1: number }>, kind: 'blue' | 'green'): Promise<number[]> {
   return page.evaluate(async ({ b64, rects, kind }) => {
     const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
     const c = new OffscreenCanvas(img.width, img.height);
@@ -187,6 +187,7 @@ export async function countPixels(page: Page, png: Buffer, rects: Array<{ x0: nu
         for (let x = Math.floor(r.x0 * sx); x < Math.ceil(r.x1 * sx); x++) {
           const i = 4 * (y * img.width + x), R = data[i], G = data[i + 1], B = data[i + 2];
           if (kind === 'blue' && B > 110 && B > R + 50 && B > G + 25) n++;
+          else if (kind === 'green' && G > 90 && G > R + 40 && G > B + 30) n++; // the climbing ladder (LADDER_COLOR)
         }
       }
       return n;
