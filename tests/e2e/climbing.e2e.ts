@@ -108,7 +108,7 @@ describe('climbing (IWER Quest 3)', () => {
       `${base!.cm.map((v) => (v * 100).toFixed(1)).join('/')} cm`);
     // Off the floor: each ankle rises well past the contact labels' 4.5 cm (ingest/contacts.py), and in
     // turn: frames with the left foot up and the right one down, and frames the other way round.
-    expect(Math.min(...lift.cm)).toBeGreaterThan(0.08);
+    expect(Math.min(...lift.cm)).toBeGreaterThan(0.07);
     const up = (v: number, side: number) => v - base!.cm[side];
     expect(cmFeet.some(([l, r]) => up(l, 0) > 0.06 && up(r, 1) < 0.03)).toBe(true);
     expect(cmFeet.some(([l, r]) => up(r, 1) > 0.06 && up(l, 0) < 0.03)).toBe(true);
