@@ -86,11 +86,13 @@ describe('climbing (IWER Quest 3)', () => {
     const lift = { cm: [0, 0], ik: [0, 0] };
     let base: { cm: number[]; ik: number[] } | null = null;
     const cmFeet: number[][] = [];
+    await waitFor(page, (s) => s.engine.database === 'climbing' && s.visible.coolmoves);
     for (let i = 0; i < steps; i++) {
       await setDevice(page, { head: HEAD, headQ: ID, ...handsAt(i), leftQ: ID, rightQ: ID });
       await frames(page, 2);
       const s = await snapshot(page);
       const cm = s.poses.coolmoves as number[], ik = s.poses.ik as number[];
+      expect(cm, `step ${i}: the CoolMoves avatar is shown`).not.toBeNull();
       for (const v of [...cm, ...ik]) expect(Number.isFinite(v)).toBe(true);
       const feet = (p: number[]) => [J.leftFoot, J.rightFoot].map((j) => joint(p, j)[1]);
       if (i < 12) continue; // the first half period: the match settles in
