@@ -24,6 +24,7 @@ export interface BarChart {
 export const CONDITION_COLOURS: Record<string, string> = {
   coolmoves: '#0072B2',
   ik: '#999999',
+  ikTextbook: '#D55E00',
   noAlignNoSmooth: '#E69F00',
   alignOnly: '#009E73',
   oracle: '#CC79A7',
@@ -31,7 +32,8 @@ export const CONDITION_COLOURS: Record<string, string> = {
 
 export const CONDITION_LABELS: Record<string, string> = {
   coolmoves: 'CoolMoves (full)',
-  ik: 'IK baseline',
+  ik: 'fair IK (database proportions)',
+  ikTextbook: 'IK, textbook proportions',
   noAlignNoSmooth: 'no alignment, no smoothing',
   alignOnly: 'alignment only',
   oracle: 'oracle: closest single DB pose (knows the truth)',

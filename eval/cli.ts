@@ -11,10 +11,11 @@ import { fileURLToPath } from 'node:url';
 import { readMotionDatabase } from '../src/engine/motiondb.ts';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import type { SessionParams } from '../src/engine/session.ts';
-import { CONDITIONS, PROTOCOLS, runEvaluation, type Condition, type EvalDatabase, type ExternalTrials, type ProtocolKey } from './runner.ts';
+import { CONDITIONS, INPUT_MODELS, PROTOCOLS, runEvaluation, type InputModel, type Condition, type EvalDatabase, type ExternalTrials, type ProtocolKey } from './runner.ts';
 import { consoleTable, resultJsonText, writeOutputs } from './report.ts';
-import { segmentFilterFor, type SplitName } from './split.ts';
+import type { SplitName } from './split.ts';
 import { detectMain } from './detect-mode.ts';
+import { DEFAULT_DEVICE, DEVICE_RATES, loadDeviceExtras, type DeviceExtras } from './device.ts';
 
 /** The repository root: the nearest folder above this file with a package.json (works from eval/ and .build/eval/). */
 function findRoot(): string {
@@ -39,6 +40,11 @@ export interface CliOptions {
   split: SplitName;
   /** Run the activity-detection and fallback evaluation (eval/detect-mode.ts) instead of the 4.1 protocol. */
   detect: boolean;
+  inputModel: InputModel;
+  rate: number;
+  seed: number;
+  /** With device input, also run CoolMoves on the ideal input (the device model's cost). */
+  compare: boolean;
   help: boolean;
 }
 
@@ -58,13 +64,19 @@ export const USAGE = `npm run eval -- [options]
   --params JSON         engine parameter overrides, e.g. '{"kLeft":12,"smoothScale":3}'
   --backend NAME        search backend (default: the engine's)
   --motiondb DIR        where the databases are (default public/motiondb)
-  --split tune|holdout  replay only one side of the tuning split (eval/split.ts; default all)
+  --split tune|holdout  replay only one side of the tuning split (eval/split.json; default all); tune also
+                        searches no window that touches an untuned frame
+  --input device|truth  device (default): the headset model of eval/device.ts (app conversion, noise, rate,
+                        one-frame Worker delay + arm re-solve, the app's calibration); truth: the ideal input
+  --rate 72|90|120      the device's display rate (default 90)
+  --seed N              the device noise's seed (default 1)
+  --no-compare          with device input, skip the second CoolMoves run on the ideal input
   --detect              Auto's activity detection (confusion, accuracy, switch time) and the fallback's
                         cross-activity replay over every activity database, held-out trials (and any
                         --trials); merged into results.json as "detection" and "fallback"`;
 
 export function parseArgs(argv: readonly string[]): CliOptions {
-  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', detect: false, help: false };
+  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', inputModel: 'device', rate: DEFAULT_DEVICE.rate, seed: DEFAULT_DEVICE.seed, compare: true, detect: false, help: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const [flag, inline] = a.startsWith('--') && a.includes('=') ? [a.slice(0, a.indexOf('=')), a.slice(a.indexOf('=') + 1)] : [a, undefined];
@@ -103,6 +115,25 @@ export function parseArgs(argv: readonly string[]): CliOptions {
         break;
       }
       case '--detect': o.detect = true; break;
+      case '--input': {
+        const v = value();
+        if (!(INPUT_MODELS as readonly string[]).includes(v)) throw new Error(`--input is ${INPUT_MODELS.join(' or ')}, not ${v}`);
+        o.inputModel = v as InputModel;
+        break;
+      }
+      case '--rate': {
+        const v = Number(value());
+        if (!(DEVICE_RATES as readonly number[]).includes(v)) throw new Error(`--rate is one of ${DEVICE_RATES.join(', ')}`);
+        o.rate = v;
+        break;
+      }
+      case '--seed': {
+        const v = Number(value());
+        if (!Number.isInteger(v)) throw new Error('--seed needs an integer');
+        o.seed = v;
+        break;
+      }
+      case '--no-compare': o.compare = false; break;
       case '--help': case '-h': o.help = true; break;
       default: throw new Error(`unknown argument ${a}\n${USAGE}`);
     }
@@ -120,7 +151,7 @@ interface IndexEntry { name: string; file: string; kind: string; activity: strin
 
 export function loadDatabase(file: string, name = basename(file).replace(/\.cmdb$/, '')): EvalDatabase {
   const db: MotionDatabase = readMotionDatabase(new Uint8Array(readFileSync(file)));
-  return { name, activity: db.meta.kind === 'activity' ? db.meta.activity : db.meta.name, db };
+  return { name, activity: db.meta.kind === 'activity' ? db.meta.activity : db.meta.name, db, file };
 }
 
 export function loadDatabases(o: Pick<CliOptions, 'dbs' | 'activity' | 'motiondb'>): EvalDatabase[] {
@@ -159,7 +190,7 @@ export function convertTrials(dir: string): { db: EvalDatabase; cleanup: () => v
   const out = join(tmp, 'trials.cmdb');
   const r = spawnSync(process.execPath, [join(ROOT, 'scripts', 'python.mjs'), '-m', 'ingest.trials', resolve(dir), '--out', out], { cwd: ROOT, stdio: ['ignore', 'inherit', 'inherit'] });
   if (r.status !== 0 || !existsSync(out)) throw new Error(`python -m ingest.trials ${dir} failed (exit ${r.status})`);
-  return { db: loadDatabase(out, 'trials'), cleanup: () => rmSync(tmp, { recursive: true, force: true }) };
+  return { db: { ...loadDatabase(out, 'trials'), sourceDir: resolve(dir) }, cleanup: () => rmSync(tmp, { recursive: true, force: true }) };
 }
 
 /** Groups converted trials by activity and pairs each group with the shipped database of that activity. */
@@ -175,6 +206,20 @@ export function externalGroups(source: EvalDatabase, shipped: readonly EvalDatab
     if (!against) throw new Error(`no shipped database for activity ${a} (trials ${trials.join(', ')})`);
     return { source, against, trials };
   });
+}
+
+/** The device extras of each database, computed once per database content (eval/device.ts). */
+export function extrasLoader(): (d: EvalDatabase) => DeviceExtras {
+  const got = new Map<EvalDatabase, DeviceExtras>();
+  return (d) => {
+    let x = got.get(d);
+    if (!x) {
+      if (!d.file) throw new Error(`database ${d.name}: no file to compute the device extras from`);
+      x = loadDeviceExtras(ROOT, d.file, d.sourceDir);
+      got.set(d, x);
+    }
+    return x;
+  };
 }
 
 export function main(argv: readonly string[]): number {
@@ -200,7 +245,14 @@ export function main(argv: readonly string[]): number {
     }
     const searched = [...new Set([...databases, ...external.map((x) => x.against)])];
     console.log(`eval: ${searched.map((d) => `${d.name} (${d.db.meta.clips.length} clips, ${d.db.windows} windows)`).join(', ')}; conditions ${o.conditions.join(', ')}${o.quick ? '; --quick' : ''}`);
-    const result = runEvaluation({ databases, external, conditions: o.conditions, protocols, params: o.params, quick: o.quick, segmentFilter: segmentFilterFor(o.split), log: (l) => console.log(l) });
+    const result = runEvaluation({
+      databases, external, conditions: o.conditions, protocols, params: o.params, quick: o.quick, split: o.split,
+      inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed }, extras: extrasLoader(), log: (l) => console.log(l),
+    });
+    if (o.inputModel === 'device' && o.compare && o.conditions.includes('coolmoves')) {
+      console.log('eval: CoolMoves again on the ideal input (--input truth), for the device model\'s cost');
+      result.truthInput = runEvaluation({ databases, external, conditions: ['coolmoves'], protocols, params: o.params, quick: o.quick, split: o.split, inputModel: 'truth' }).conditions;
+    }
     console.log(consoleTable(result));
     if (o.write) {
       const out = o.out ?? (o.quick || o.trials || o.split !== 'all' ? mkdtempSync(join(tmpdir(), 'coolmoves-eval-')) : join(ROOT, 'docs', 'results'));

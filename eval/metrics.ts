@@ -5,9 +5,67 @@
 // Positions are world joint positions in metres, 63 floats per frame (skeleton.ts order); the errors
 // are reported in centimetres.
 import { J, JOINT_COUNT, LOWER_BODY, POSE_FLOATS, UPPER_BODY } from '../src/engine/skeleton.ts';
+import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 
 /** Frames per second of every replay (the databases' rate). */
 export const EVAL_RATE = 90;
+
+/** Two joints closer than this over every frame of a database are one point (m). */
+export const SAME_POINT = 0.001;
+
+/**
+ * Which joints a database really has: a joint that stays within SAME_POINT of an earlier joint over every
+ * frame (a zero-length mapping: CMU's LowerBack at the hips, the shoulders at the chest) is that joint
+ * again and is left out; the earlier one stands for both. Derived from the data, so it follows the
+ * skeleton mapping as the ingest changes it.
+ */
+export function distinctJoints(db: MotionDatabase): number[] {
+  const F = db.meta.frames ?? db.poses.length / POSE_FLOATS, P = db.poses;
+  const out: number[] = [];
+  for (let j = 0; j < JOINT_COUNT; j++) {
+    let dup = false;
+    for (const i of out) {
+      let far = false;
+      for (let f = 0; f < F && !far; f++) {
+        const o = f * POSE_FLOATS;
+        const dx = P[o + 3 * j] - P[o + 3 * i], dy = P[o + 3 * j + 1] - P[o + 3 * i + 1], dz = P[o + 3 * j + 2] - P[o + 3 * i + 2];
+        far = dx * dx + dy * dy + dz * dz > SAME_POINT * SAME_POINT;
+      }
+      if (!far) { dup = true; break; }
+    }
+    if (!dup) out.push(j);
+  }
+  return out;
+}
+
+/** The joint groups the means run over (joint indices). */
+export interface JointGroups {
+  /** Distinct joints (distinctJoints). */
+  distinct: readonly number[];
+  /** Distinct joints other than the head (the input) and the wrists (pulled onto the controllers). */
+  free: readonly number[];
+  /** free ∩ the paper's upper body. */
+  upperFree: readonly number[];
+  /** Distinct joints of the paper's lower body. */
+  lower: readonly number[];
+}
+
+export function jointGroups(distinct: readonly number[]): JointGroups {
+  const d = new Set(distinct);
+  const free = distinct.filter((j) => j !== J.head && j !== J.leftHand && j !== J.rightHand);
+  return {
+    distinct: [...distinct],
+    free,
+    upperFree: free.filter((j) => UPPER_BODY.includes(j)),
+    lower: LOWER_BODY.filter((j) => d.has(j)),
+  };
+}
+
+/** Every joint counted (the paper's 21 names): the groups before distinctness. */
+export const ALL_JOINTS: JointGroups = jointGroups(Array.from({ length: JOINT_COUNT }, (_, j) => j));
+
+/** A foot joint (ankle or toes) lower than this is below the floor (m; quantisation and float slack). */
+export const BELOW_FLOOR = -0.001;
 
 /** Mergeable sums over held-out frames. */
 export interface MetricSums {
@@ -47,6 +105,19 @@ export interface MetricSums {
   /** Σ of solve() wall time (ms) and the frames timed. */
   solveMs: number;
   timedFrames: number;
+  /** Σ over frames of the mean error over distinct / free / upper free joints (m). */
+  distinct: number;
+  free: number;
+  upperFree: number;
+  /** Σ over frames of the mean of both wrists' error in the pose before the wrist pull (m), and its frames. */
+  rawHand: number;
+  rawFrames: number;
+  /** Σ over clips of Pearson r of the output's and the truth's ankle heights × frames, and those frames. */
+  footCorrLeft: number;
+  footCorrRight: number;
+  footCorrFrames: number;
+  /** Frames with an output ankle or toe below the floor (BELOW_FLOOR). */
+  belowFloor: number;
 }
 
 export function emptySums(): MetricSums {
@@ -55,6 +126,7 @@ export function emptySums(): MetricSums {
     perJoint: new Float64Array(JOINT_COUNT),
     corrLeft: 0, corrRight: 0, corrFrames: 0, corrLeftWorld: 0, corrRightWorld: 0,
     velErr: 0, velFrames: 0, jerk: 0, gtJerk: 0, jerkFrames: 0, skate: 0, gtSkate: 0, skateCount: 0, solveMs: 0, timedFrames: 0,
+    distinct: 0, free: 0, upperFree: 0, rawHand: 0, rawFrames: 0, footCorrLeft: 0, footCorrRight: 0, footCorrFrames: 0, belowFloor: 0,
   };
 }
 
@@ -72,6 +144,7 @@ export function mergeSums(into: MetricSums, from: MetricSums): MetricSums {
 export interface Metrics {
   frames: number;
   clips: number;
+  /** The paper-comparable mean over all 21 names (duplicates counted), cm; the comparison table only. */
   fullCm: number;
   upperCm: number;
   lowerCm: number;
@@ -93,6 +166,18 @@ export interface Metrics {
   gtFootSkateCmS: number;
   msPerFrame: number;
   perJointCm: number[];
+  /** Mean over the distinct joints (distinctJoints), cm. */
+  distinctCm: number;
+  /** Distinct joints other than the head and the wrists: what the engine guessed, cm. */
+  freeCm: number;
+  upperFreeCm: number;
+  /** Both wrists' error in the pose before the wrist pull, cm. */
+  rawHandCm: number;
+  /** Pearson r over time of the output's and the truth's ankle heights, per clip, frame-weighted. */
+  footHeightCorrLeft: number;
+  footHeightCorrRight: number;
+  /** Frames with an output ankle or toe below the floor. */
+  footBelowFloorFrames: number;
 }
 
 const div = (a: number, b: number) => (b > 0 ? a / b : NaN);
@@ -119,13 +204,22 @@ export function finalise(s: MetricSums): Metrics {
     gtFootSkateCmS: 100 * div(s.gtSkate, s.skateCount),
     msPerFrame: div(s.solveMs, s.timedFrames),
     perJointCm: Array.from(s.perJoint, (x) => cm(x)),
+    distinctCm: cm(s.distinct),
+    freeCm: cm(s.free),
+    upperFreeCm: cm(s.upperFree),
+    rawHandCm: 100 * div(s.rawHand, s.rawFrames),
+    footHeightCorrLeft: div(s.footCorrLeft, s.footCorrFrames),
+    footHeightCorrRight: div(s.footCorrRight, s.footCorrFrames),
+    footBelowFloorFrames: s.belowFloor,
   };
 }
 
-/** Metrics rounded for JSON (NaN → null). */
-export function roundMetrics(m: Metrics): Record<string, number | number[] | null> {
-  const out: Record<string, number | number[] | null> = {};
-  for (const [k, v] of Object.entries(m)) out[k] = Array.isArray(v) ? v.map((x) => r4(x) ?? NaN) : r4(v as number);
+/** Metrics rounded for JSON (NaN → null), nested blocks (the `untuned` one) too. */
+export function roundMetrics(m: object): Record<string, unknown> {
+  const out: Record<string, unknown> = {};
+  for (const [k, v] of Object.entries(m)) {
+    out[k] = Array.isArray(v) ? v.map((x) => r4(x)) : typeof v === 'object' && v !== null ? roundMetrics(v) : typeof v === 'number' ? r4(v) : v;
+  }
   return out;
 }
 
@@ -162,19 +256,19 @@ export function axisMeanCorrelation(a: ArrayLike<number>, b: ArrayLike<number>, 
  * Mean per-joint velocity error of a clip: Σ over t ≥ 1 of mean_j |Δpred − Δgt|·fs (m/s), and the count
  * of such frames. `pred` and `gt` hold frames × 63 floats.
  */
-export function velocityErrorSum(pred: ArrayLike<number>, gt: ArrayLike<number>, frames: number, fs = EVAL_RATE): [number, number] {
+export function velocityErrorSum(pred: ArrayLike<number>, gt: ArrayLike<number>, frames: number, fs = EVAL_RATE, joints: readonly number[] = ALL_JOINTS.distinct): [number, number] {
   let sum = 0;
   for (let t = 1; t < frames; t++) {
     const o = t * POSE_FLOATS, p = o - POSE_FLOATS;
     let s = 0;
-    for (let j = 0; j < JOINT_COUNT; j++) {
+    for (const j of joints) {
       const i = 3 * j;
       const dx = (pred[o + i] - pred[p + i]) - (gt[o + i] - gt[p + i]);
       const dy = (pred[o + i + 1] - pred[p + i + 1]) - (gt[o + i + 1] - gt[p + i + 1]);
       const dz = (pred[o + i + 2] - pred[p + i + 2]) - (gt[o + i + 2] - gt[p + i + 2]);
       s += Math.sqrt(dx * dx + dy * dy + dz * dz);
     }
-    sum += (s / JOINT_COUNT) * fs;
+    sum += (s / joints.length) * fs;
   }
   return [sum, Math.max(0, frames - 1)];
 }
@@ -184,19 +278,20 @@ export function velocityErrorSum(pred: ArrayLike<number>, gt: ArrayLike<number>,
  * (p[t+3] − 3p[t+2] + 3p[t+1] − p[t])·fs³, its magnitude averaged over joints. Returns the sum over the
  * frames − 3 windows (m/s³) and their count.
  */
-export function jerkSum(pos: ArrayLike<number>, frames: number, fs = EVAL_RATE): [number, number] {
+export function jerkSum(pos: ArrayLike<number>, frames: number, fs = EVAL_RATE, joints: readonly number[] = ALL_JOINTS.distinct): [number, number] {
   const f3 = fs * fs * fs;
   let sum = 0;
   for (let t = 0; t + 3 < frames; t++) {
     const a = t * POSE_FLOATS, b = a + POSE_FLOATS, c = b + POSE_FLOATS, d = c + POSE_FLOATS;
     let s = 0;
-    for (let i = 0; i < POSE_FLOATS; i += 3) {
+    for (const j of joints) {
+      const i = 3 * j;
       const x = pos[d + i] - 3 * pos[c + i] + 3 * pos[b + i] - pos[a + i];
       const y = pos[d + i + 1] - 3 * pos[c + i + 1] + 3 * pos[b + i + 1] - pos[a + i + 1];
       const z = pos[d + i + 2] - 3 * pos[c + i + 2] + 3 * pos[b + i + 2] - pos[a + i + 2];
       s += Math.sqrt(x * x + y * y + z * z);
     }
-    sum += (s / JOINT_COUNT) * f3;
+    sum += (s / joints.length) * f3;
   }
   return [sum, Math.max(0, frames - 3)];
 }
@@ -237,31 +332,55 @@ function handSeries(pose: ArrayLike<number>, frames: number, joint: number, head
   return out;
 }
 
+/** What clipSums needs besides the poses. */
+export interface ClipOptions {
+  /** Total solve() time of the clip (ms). */
+  solveMs?: number;
+  /** Frames per second of the replay. */
+  fs?: number;
+  /** The database's joint groups (default: all 21 joints distinct). */
+  groups?: JointGroups;
+  /** The poses before the wrist pull (frames × 63), for rawHandCm; the output itself when absent. */
+  raw?: ArrayLike<number>;
+}
+
+const mean = (e: Float64Array, js: readonly number[]) => {
+  let s = 0;
+  for (const j of js) s += e[j];
+  return js.length ? s / js.length : 0;
+};
+
 /**
- * All metrics of one replayed clip. `pred` and `gt` are frames × 63 world joint positions; the input
- * hands are the ground truth's wrists (the replay feeds exactly those), so the correlation is taken between
- * the ground truth's and the output's wrists, head-relative (each relative to its own head) and in world
- * coordinates. `solveMs` is the clip's total solve() time.
+ * All metrics of one replayed clip. `pred` and `gt` are frames × 63 world joint positions; the hand
+ * correlation is taken between the ground truth's and the output's wrists, head-relative (each relative to
+ * its own head) and in world coordinates. Velocity and jitter run over the distinct joints.
  */
-export function clipSums(pred: ArrayLike<number>, gt: ArrayLike<number>, frames: number, solveMs = 0): MetricSums {
+export function clipSums(pred: ArrayLike<number>, gt: ArrayLike<number>, frames: number, opts: ClipOptions = {}): MetricSums {
   const s = emptySums();
   if (frames <= 0) return s;
+  const fs = opts.fs ?? EVAL_RATE, g = opts.groups ?? ALL_JOINTS, raw = opts.raw ?? pred;
   s.frames = frames;
   s.clips = 1;
   const e = new Float64Array(JOINT_COUNT);
   for (let t = 0; t < frames; t++) {
     const o = t * POSE_FLOATS;
     for (let j = 0; j < JOINT_COUNT; j++) { e[j] = jointDistance(pred, o, gt, o, j); s.perJoint[j] += e[j]; }
-    let full = 0, up = 0, lo = 0;
+    let full = 0;
     for (let j = 0; j < JOINT_COUNT; j++) full += e[j];
-    for (const j of UPPER_BODY) up += e[j];
-    for (const j of LOWER_BODY) lo += e[j];
     s.full += full / JOINT_COUNT;
-    s.upper += up / UPPER_BODY.length;
-    s.lower += lo / LOWER_BODY.length;
+    s.upper += mean(e, UPPER_BODY);
+    s.lower += mean(e, g.lower);
+    s.distinct += mean(e, g.distinct);
+    s.free += mean(e, g.free);
+    s.upperFree += mean(e, g.upperFree);
     s.leftHand += e[J.leftHand];
     s.rightHand += e[J.rightHand];
+    s.rawHand += 0.5 * (jointDistance(raw, o, gt, o, J.leftHand) + jointDistance(raw, o, gt, o, J.rightHand));
+    let low = Infinity;
+    for (const j of [J.leftFoot, J.leftToes, J.rightFoot, J.rightToes]) low = Math.min(low, pred[o + 3 * j + 1]);
+    if (low < BELOW_FLOOR) s.belowFloor++;
   }
+  s.rawFrames = frames;
   const a = new Float64Array(3 * frames), b = new Float64Array(3 * frames);
   const corr = (joint: number, rel: boolean) =>
     axisMeanCorrelation(handSeries(gt, frames, joint, rel ? gt : null, a), handSeries(pred, frames, joint, rel ? pred : null, b), frames);
@@ -270,12 +389,16 @@ export function clipSums(pred: ArrayLike<number>, gt: ArrayLike<number>, frames:
   s.corrLeftWorld = corr(J.leftHand, false) * frames;
   s.corrRightWorld = corr(J.rightHand, false) * frames;
   s.corrFrames = frames;
-  [s.velErr, s.velFrames] = velocityErrorSum(pred, gt, frames);
-  const [pj, n] = jerkSum(pred, frames);
-  const [gj] = jerkSum(gt, frames);
+  // Vertical foot motion: the ankle heights' Pearson r over the clip (0 when either does not move).
+  s.footCorrLeft = pearson(pred, gt, frames, POSE_FLOATS, 3 * J.leftFoot + 1, 3 * J.leftFoot + 1) * frames;
+  s.footCorrRight = pearson(pred, gt, frames, POSE_FLOATS, 3 * J.rightFoot + 1, 3 * J.rightFoot + 1) * frames;
+  s.footCorrFrames = frames;
+  [s.velErr, s.velFrames] = velocityErrorSum(pred, gt, frames, fs, g.distinct);
+  const [pj, n] = jerkSum(pred, frames, fs, g.distinct);
+  const [gj] = jerkSum(gt, frames, fs, g.distinct);
   s.jerk = pj; s.gtJerk = gj; s.jerkFrames = n;
-  [s.skate, s.gtSkate, s.skateCount] = footSkateSum(pred, gt, frames);
-  s.solveMs = solveMs;
+  [s.skate, s.gtSkate, s.skateCount] = footSkateSum(pred, gt, frames, fs);
+  s.solveMs = opts.solveMs ?? 0;
   s.timedFrames = frames;
   return s;
 }

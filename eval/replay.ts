@@ -4,12 +4,14 @@ import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import { INPUT_FLOATS, type PoseSolver } from '../src/engine/types.ts';
 import { POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { clipInputFrame, clipWorldPose } from '../src/engine/replay.ts';
-import { clipSums, type MetricSums } from './metrics.ts';
+import { clipSums, type JointGroups, type MetricSums } from './metrics.ts';
 import type { Segment } from './folds.ts';
 
 /** A held-out segment's input frames and ground truth. */
 export interface Recording {
   frames: number;
+  /** Frames per second of input and truth (default 90, the databases' rate). */
+  rate?: number;
   /** frames × INPUT_FLOATS. */
   input: Float64Array;
   /** frames × 63 world joint positions. */
@@ -31,11 +33,17 @@ export function recordSegment(db: MotionDatabase, seg: Segment): Recording {
     clipInputFrame(db, seg.clip, seg.start + t, input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS));
     clipWorldPose(db, seg.clip, seg.start + t, truth.subarray(t * POSE_FLOATS, (t + 1) * POSE_FLOATS));
   }
-  return { frames, input, truth };
+  return { frames, rate: db.meta.sampleRate, input, truth };
 }
 
-/** Runs the solver over a recording from a reset; returns the outputs and the total solve() time (ms). */
-export function solveRecording(solver: PoseSolver, rec: Recording, out: Float32Array = new Float32Array(rec.frames * POSE_FLOATS)): { poses: Float32Array; ms: number } {
+/** A solver that can also show its pose before the wrist pull (the engine; the app's delayed path). */
+export type RawPoseSolver = PoseSolver & { readonly rawPose?: Float32Array };
+
+/**
+ * Runs the solver over a recording from a reset; returns the outputs, the poses before the wrist pull
+ * (the outputs for a solver that has none) and the total solve() time (ms).
+ */
+export function solveRecording(solver: RawPoseSolver, rec: Recording, out: Float32Array = new Float32Array(rec.frames * POSE_FLOATS), raw: Float32Array = new Float32Array(rec.frames * POSE_FLOATS)): { poses: Float32Array; raw: Float32Array; ms: number } {
   solver.reset();
   let ms = 0;
   for (let t = 0; t < rec.frames; t++) {
@@ -44,12 +52,16 @@ export function solveRecording(solver: PoseSolver, rec: Recording, out: Float32A
     const t0 = performance.now();
     solver.solve(input, pose);
     ms += performance.now() - t0;
+    raw.set(solver.rawPose ?? pose, t * POSE_FLOATS);
   }
-  return { poses: out, ms };
+  return { poses: out, raw, ms };
 }
 
-/** Replays a recording through the solver and scores it. */
-export function scoreRecording(solver: PoseSolver, rec: Recording, scratch?: Float32Array): MetricSums {
-  const { poses, ms } = solveRecording(solver, rec, scratch && scratch.length >= rec.frames * POSE_FLOATS ? scratch.subarray(0, rec.frames * POSE_FLOATS) : undefined);
-  return clipSums(poses, rec.truth, rec.frames, ms);
+/** Replays a recording through the solver and scores it, frames [from, to) (default all). */
+export function scoreRecording(solver: RawPoseSolver, rec: Recording, groups?: JointGroups, ranges?: readonly (readonly [number, number])[]): MetricSums[] {
+  const { poses, raw, ms } = solveRecording(solver, rec);
+  return (ranges ?? [[0, rec.frames]]).map(([a, b]) => {
+    const P = POSE_FLOATS;
+    return clipSums(poses.subarray(a * P, b * P), rec.truth.subarray(a * P, b * P), b - a, { solveMs: (ms * (b - a)) / Math.max(1, rec.frames), fs: rec.rate ?? 90, groups, raw: raw.subarray(a * P, b * P) });
+  });
 }

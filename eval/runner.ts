@@ -8,25 +8,30 @@ import type { PoseSolver } from '../src/engine/types.ts';
 import { createEngine, type EngineSession, type SessionParams } from '../src/engine/session.ts';
 import { DEFAULT_ACCENT_PARAMS, type AccentParams } from '../src/engine/accentuate.ts';
 import { IkSolver } from '../src/engine/ik/index.ts';
-import { POSE_FLOATS } from '../src/engine/skeleton.ts';
-import { relativeBoneLengths, wristSpan } from '../src/engine/retarget.ts';
+import { clipsKept, relativeBoneLengths, wristSpan } from '../src/engine/retarget.ts';
 import { armSpanFromWrists } from '../src/engine/ik/calibration.ts';
 import type { BodyCalibration } from '../src/engine/types.ts';
-import { clipSums, emptySums, finalise, mergeSums, standardDeviation, type MetricSums, type Metrics } from './metrics.ts';
+import { clipSums, distinctJoints, emptySums, finalise, jointGroups, mergeSums, standardDeviation, type JointGroups, type MetricSums, type Metrics } from './metrics.ts';
 import { candidateRows, oraclePoses } from './oracle.ts';
 import { crossSubjectFolds, crossTrialFolds, type Fold, type Segment, type Split } from './folds.ts';
-import { recordSegment, scoreRecording } from './replay.ts';
+import { recordSegment, scoreRecording, type Recording } from './replay.ts';
+import { DEFAULT_DEVICE, DelayedSolver, deviceRecording, type DeviceCalibration, type DeviceExtras, type DeviceOptions } from './device.ts';
+import { dropUntunedWindows, segmentRanges, toReplayFrames, type Ranges, type SplitName } from './split.ts';
 
-export const CONDITIONS = ['coolmoves', 'ik', 'noAlignNoSmooth', 'alignOnly', 'oracle'] as const;
+export const CONDITIONS = ['coolmoves', 'ik', 'ikTextbook', 'noAlignNoSmooth', 'alignOnly', 'oracle'] as const;
 export type Condition = (typeof CONDITIONS)[number];
 
 /**
- * What each condition changes on top of the run's parameters; 'ik' = the IK solver alone; 'oracle' = the
- * closest single searched database pose to the truth per frame (eval/oracle.ts, a reference that knows the answer).
+ * What each condition changes on top of the run's parameters; 'ik' = the fair IK baseline: the IK solver
+ * alone, set up in the searched database's mean proportions scaled to the calibrated user (as VRIK would be
+ * set up by someone who knew the avatar); 'ikTextbook' = the IK solver with its textbook proportions table;
+ * 'oracle' = the closest single searched database pose to the truth per frame (eval/oracle.ts, a reference
+ * that knows the answer).
  */
-export const CONDITION_PARAMS: Record<Condition, Partial<AccentParams> | 'ik' | 'oracle'> = {
+export const CONDITION_PARAMS: Record<Condition, Partial<AccentParams> | 'ik' | 'ikTextbook' | 'oracle'> = {
   coolmoves: { align: true, smooth: true },
   ik: 'ik',
+  ikTextbook: 'ikTextbook',
   noAlignNoSmooth: { align: false, smooth: false },
   alignOnly: { align: true, smooth: false },
   oracle: 'oracle',
@@ -40,6 +45,10 @@ export interface EvalDatabase {
   name: string;
   activity: string;
   db: MotionDatabase;
+  /** The .cmdb file it was read from (the device extras are computed from it). */
+  file?: string;
+  /** The mocap folder its clips' `source` paths are relative to (default: the ingest's). */
+  sourceDir?: string;
 }
 
 /** Trials from outside the shipped databases (--trials), replayed against one of them. */
@@ -67,8 +76,18 @@ export interface EvalOptions {
   segmentFilter?: (db: EvalDatabase, fold: Fold, segment: Segment) => boolean;
   maxFramesPerSegment?: number;
   log?: (line: string) => void;
-  makeIk?: () => PoseSolver;
+  makeIk?: () => IkSolver;
+  /** 'device' (default): the device model (eval/device.ts); 'truth': the ideal input of the first evaluation. */
+  inputModel?: InputModel;
+  device?: Partial<DeviceOptions>;
+  /** The device extras of each database (ingest/device.py), by database; required for inputModel 'device'. */
+  extras?: (db: EvalDatabase) => DeviceExtras;
+  /** 'tune': replay only tune frames and search no window touching an untuned frame; 'holdout': only untuned frames. */
+  split?: SplitName;
 }
+
+export type InputModel = 'device' | 'truth';
+export const INPUT_MODELS: readonly InputModel[] = ['device', 'truth'];
 
 export interface FoldResult {
   activity: string;
@@ -78,10 +97,15 @@ export interface FoldResult {
   name: string;
   frames: number;
   searchedWindows: number;
-  conditions: Partial<Record<Condition, Metrics>>;
+  conditions: Partial<Record<Condition, ScoredMetrics>>;
+  /** How each held-out clip was calibrated (device input) or the ground truth it was given (truth input). */
+  calibration: (DeviceCalibration & { clip: string; trueHeight: number })[];
 }
 
-export type ConditionTable = Partial<Record<Condition, Partial<Record<ProtocolKey, Metrics & { folds: number; sdFoldFullCm: number }>>>>;
+/** A condition's numbers over all frames, with the same numbers over the untuned side (eval/split.ts). */
+export type ScoredMetrics = Metrics & { untuned: Metrics };
+export type ProtocolMetrics = ScoredMetrics & { folds: number; sdFoldFullCm: number };
+export type ConditionTable = Partial<Record<Condition, Partial<Record<ProtocolKey, ProtocolMetrics>>>>;
 
 export interface ActivityResult {
   databases: string[];
@@ -92,6 +116,13 @@ export interface ActivityResult {
 
 export interface EvalResult {
   params: AccentParams & { backend: string };
+  inputModel: InputModel;
+  device: DeviceOptions | null;
+  split: SplitName;
+  /** CoolMoves with the ideal input (`--input truth`) on the same folds, for the device model's cost. */
+  truthInput?: ConditionTable;
+  /** The distinct joints (metrics.ts distinctJoints) of each replayed database, by name. */
+  distinctJoints: Record<string, number[]>;
   conditions: ConditionTable;
   /** Unweighted mean over activities of each activity's mean (the other average DESIGN.md mentions). */
   meanOfActivities: Partial<Record<Condition, Partial<Record<ProtocolKey, Record<string, number>>>>>;
@@ -142,10 +173,18 @@ export function externalFolds(x: ExternalTrials): Fold[] {
 
 const fmt = (x: number, d = 1) => (Number.isFinite(x) ? x.toFixed(d) : '—');
 
+interface Acc { s: MetricSums; u: MetricSums; foldFull: number[] }
+const emptyAcc = (): Acc => ({ s: emptySums(), u: emptySums(), foldFull: [] });
+const scored = (a: Acc): ScoredMetrics => ({ ...finalise(a.s), untuned: finalise(a.u) });
+
 export function runEvaluation(opts: EvalOptions): EvalResult {
   const t0 = performance.now();
   const log = opts.log ?? (() => {});
   const conditions = opts.conditions ?? CONDITIONS;
+  const inputModel = opts.inputModel ?? 'device';
+  const device: DeviceOptions = { ...DEFAULT_DEVICE, ...opts.device };
+  const split = opts.split ?? 'all';
+  if (inputModel === 'device' && !opts.extras) throw new Error('runEvaluation: inputModel "device" needs the device extras (eval/device.ts loadDeviceExtras)');
   const { backend: _b, ...overrides } = opts.params ?? {};
   const base: AccentParams = { ...DEFAULT_ACCENT_PARAMS, ...overrides };
   const maxFrames = opts.maxFramesPerSegment ?? (opts.quick ? 600 : Infinity);
@@ -157,83 +196,113 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
     if (!e) { e = createEngine(d.db, { params: { ...base, backend: opts.params?.backend } }); engines.set(d, e); }
     return e;
   };
+  const groupsOf = new Map<MotionDatabase, JointGroups>();
+  const groupsFor = (db: MotionDatabase) => {
+    let g = groupsOf.get(db);
+    if (!g) { g = jointGroups(distinctJoints(db)); groupsOf.set(db, g); }
+    return g;
+  };
 
   // sums[activity][condition][protocol], and the per-fold full-body means for the spread.
-  const sums = new Map<string, Map<Condition, Map<ProtocolKey, { s: MetricSums; foldFull: number[] }>>>();
+  const sums = new Map<string, Map<Condition, Map<ProtocolKey, Acc>>>();
   const activities: Record<string, ActivityResult> = {};
   const folds: FoldResult[] = [];
-  let scratch = new Float32Array(0);
+  const distinct: Record<string, number[]> = {};
   let backendName = '';
 
   tasks.forEach((task, ti) => {
     const tf = performance.now();
-    const { fold, protocol } = task;
+    const { protocol } = task;
+    let fold = task.fold;
     const activity = task.searched.activity;
+    const srcDb = task.database.db;
+    // The frames replayed and scored: all of each segment, or one side of the tuning split.
+    const side = split === 'tune' ? 'tune' : 'untuned';
+    const segs = fold.segments.map((seg) => ({ ...seg, end: Math.min(seg.end, seg.start + maxFrames) }))
+      .filter((seg) => split === 'all' || segmentRanges(srcDb, task.database.activity, seg, side).length > 0);
+    if (segs.length === 0) return;
+    if (split === 'tune') fold = { ...fold, keep: dropUntunedWindows(task.searched.db, activity, Uint8Array.from(fold.keep)) };
     const act = (activities[activity] ??= { databases: [], protocols: {}, conditions: {} });
     if (!act.databases.includes(task.searched.name)) act.databases.push(task.searched.name);
     const p = (act.protocols[protocol] ??= { split: fold.split, folds: 0, frames: 0 });
     p.folds++;
-    const recs = fold.segments.map((seg) => recordSegment(task.database.db, { ...seg, end: Math.min(seg.end, seg.start + maxFrames) }));
-    const frames = recs.reduce((n, r) => n + r.frames, 0);
+    const extras = inputModel === 'device' ? opts.extras!(task.database) : null;
+    const recs: (Recording & { calibration: DeviceCalibration; all: Ranges; untuned: Ranges; seg: Segment })[] = segs.map((seg) => {
+      const rec = extras ? deviceRecording(srcDb, extras, seg, device) : { ...recordSegment(srcDb, seg), calibration: truthCalibration(srcDb, fold.subject) };
+      const rate = rec.rate ?? srcDb.meta.sampleRate;
+      const toFrames = (r: Ranges) => toReplayFrames(r, seg, srcDb.meta.sampleRate, rate, rec.frames);
+      const scoredPart: Ranges = split === 'all' ? [[0, rec.frames]] : toFrames(segmentRanges(srcDb, task.database.activity, seg, side));
+      return { ...rec, seg, all: scoredPart, untuned: toFrames(segmentRanges(srcDb, task.database.activity, seg, 'untuned')) };
+    });
+    const frames = recs.reduce((n, r) => n + r.all.reduce((m, [a, b]) => m + b - a, 0), 0);
     p.frames += frames;
-    const need = recs.reduce((m, r) => Math.max(m, r.frames), 0) * POSE_FLOATS;
-    if (scratch.length < need) scratch = new Float32Array(need);
-    const body = userBody(task.database.db, fold.subject);
+    const groups = groupsFor(srcDb);
+    distinct[task.database.name] = [...groups.distinct];
+    const rel = relativeBoneLengths(task.searched.db, clipsKept(task.searched.db, fold.keep));
 
     let engine: EngineSession | null = null;
     const result: FoldResult = {
       activity, database: task.searched.name, protocol, split: fold.split, name: fold.name, frames,
       searchedWindows: fold.keep.reduce((n, k) => n + k, 0), conditions: {},
+      calibration: recs.map((r) => ({ ...r.calibration, clip: srcDb.meta.clips[r.seg.clip].name, trueHeight: srcDb.meta.subjects[fold.subject]?.height ?? NaN })),
     };
     for (const cond of conditions) {
       const cp = CONDITION_PARAMS[cond];
-      const s = emptySums();
-      if (cp === 'oracle') {
-        const rows = candidateRows(task.searched.db, fold.keep);
-        for (const rec of recs) {
-          const out = scratch.subarray(0, rec.frames * POSE_FLOATS);
-          oraclePoses(task.searched.db, rows, body.height, rec, out);
-          mergeSums(s, clipSums(out, rec.truth, rec.frames));
+      const acc = emptyAcc();
+      const add = (parts: MetricSums[], rec: (typeof recs)[number]) => {
+        // parts: [all ranges…, untuned ranges…]
+        parts.slice(0, rec.all.length).forEach((x) => mergeSums(acc.s, x));
+        parts.slice(rec.all.length).forEach((x) => mergeSums(acc.u, x));
+      };
+      for (const rec of recs) {
+        const ranges = [...rec.all, ...rec.untuned];
+        if (cp === 'oracle') {
+          const out = new Float32Array(rec.frames * 63);
+          oraclePoses(task.searched.db, candidateRows(task.searched.db, fold.keep), rec.calibration.body.height, rec, out);
+          add(ranges.map(([a, b]) => clipSums(out.subarray(a * 63, b * 63), rec.truth.subarray(a * 63, b * 63), b - a, { fs: rec.rate ?? 90, groups })), rec);
+          continue;
         }
-      } else {
         let solver: PoseSolver;
-        if (cp === 'ik') solver = ik;
-        else {
+        if (cp === 'ik' || cp === 'ikTextbook') {
+          ik.setProportions(cp === 'ik' ? rel : null);
+          solver = ik; // the app runs the IK on the main thread, on the current frame: no delay
+        } else {
           if (!engine) { engine = engineFor(task.searched); engine.keepWindows(fold.keep); backendName = engine.backend; }
           engine.setParams({ ...base, ...cp });
-          solver = engine;
+          solver = inputModel === 'device' ? new DelayedSolver(engine, device.delayFrames) : engine;
         }
-        solver.setBody(body);
-        for (const rec of recs) mergeSums(s, scoreRecording(solver, rec, scratch));
+        solver.setBody(rec.calibration.body);
+        add(scoreRecording(solver, rec, groups, ranges), rec);
       }
-      const m = finalise(s);
-      result.conditions[cond] = m;
+      result.conditions[cond] = scored(acc);
       const byCond = sums.get(activity) ?? new Map();
       sums.set(activity, byCond);
       const byProt = byCond.get(cond) ?? new Map();
       byCond.set(cond, byProt);
-      const acc = byProt.get(protocol) ?? { s: emptySums(), foldFull: [] };
-      byProt.set(protocol, acc);
-      mergeSums(acc.s, s);
-      acc.foldFull.push(m.fullCm);
+      const into = byProt.get(protocol) ?? emptyAcc();
+      byProt.set(protocol, into);
+      mergeSums(into.s, acc.s);
+      mergeSums(into.u, acc.u);
+      into.foldFull.push(finalise(acc.s).freeCm);
     }
     folds.push(result);
-    const parts = conditions.map((c) => `${c} ${fmt(result.conditions[c]!.fullCm)}`).join('  ');
-    log(`[${ti + 1}/${tasks.length}] ${activity.padEnd(10)} ${protocol.padEnd(12)} ${fold.split.padEnd(7)} ${fold.name.padEnd(16)} ${String(frames).padStart(5)} frames ${String(result.searchedWindows).padStart(6)} windows | full-body cm: ${parts} | ${((performance.now() - tf) / 1000).toFixed(1)} s`);
+    const parts = conditions.map((c) => `${c} ${fmt(result.conditions[c]!.freeCm)}`).join('  ');
+    log(`[${ti + 1}/${tasks.length}] ${activity.padEnd(10)} ${protocol.padEnd(12)} ${fold.split.padEnd(7)} ${fold.name.padEnd(16)} ${String(frames).padStart(5)} frames ${String(result.searchedWindows).padStart(6)} windows | freeCm: ${parts} | ${((performance.now() - tf) / 1000).toFixed(1)} s`);
   });
 
   // Per activity, then over everything (means over all held-out frames).
-  const overall = new Map<Condition, Map<ProtocolKey, { s: MetricSums; foldFull: number[] }>>();
+  const overall = new Map<Condition, Map<ProtocolKey, Acc>>();
   for (const [activity, byCond] of sums) {
     for (const [cond, byProt] of byCond) {
       for (const [protocol, acc] of byProt) {
         const row = (activities[activity].conditions[cond] ??= {});
-        row[protocol] = { ...finalise(acc.s), folds: acc.foldFull.length, sdFoldFullCm: standardDeviation(acc.foldFull) };
+        row[protocol] = { ...scored(acc), folds: acc.foldFull.length, sdFoldFullCm: standardDeviation(acc.foldFull) };
         const o = overall.get(cond) ?? new Map();
         overall.set(cond, o);
-        const oa = o.get(protocol) ?? { s: emptySums(), foldFull: [] };
+        const oa = o.get(protocol) ?? emptyAcc();
         o.set(protocol, oa);
         mergeSums(oa.s, acc.s);
+        mergeSums(oa.u, acc.u);
         oa.foldFull.push(...acc.foldFull);
       }
     }
@@ -245,12 +314,12 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
     const row: NonNullable<ConditionTable[Condition]> = {};
     for (const protocol of PROTOCOLS) {
       const acc = o.get(protocol);
-      if (acc) row[protocol] = { ...finalise(acc.s), folds: acc.foldFull.length, sdFoldFullCm: standardDeviation(acc.foldFull) };
+      if (acc) row[protocol] = { ...scored(acc), folds: acc.foldFull.length, sdFoldFullCm: standardDeviation(acc.foldFull) };
     }
     table[cond] = row;
   }
   const meanOfActivities: EvalResult['meanOfActivities'] = {};
-  const keys = ['fullCm', 'upperCm', 'lowerCm', 'leftHandCm', 'rightHandCm', 'corrLeft', 'corrRight', 'mpjveCmS', 'jitter', 'gtJitter'] as const;
+  const keys = ['distinctCm', 'freeCm', 'upperFreeCm', 'fullCm', 'upperCm', 'lowerCm', 'leftHandCm', 'rightHandCm', 'rawHandCm', 'corrLeft', 'corrRight', 'mpjveCmS', 'jitter', 'gtJitter'] as const;
   for (const cond of conditions) {
     for (const protocol of PROTOCOLS) {
       const rows = Object.values(activities).map((a) => a.conditions[cond]?.[protocol]).filter((m) => m !== undefined);
@@ -262,9 +331,15 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
   }
   return {
     params: { ...base, backend: backendName || (opts.params?.backend ?? 'default') },
+    inputModel, device: inputModel === 'device' ? device : null, split, distinctJoints: distinct,
     conditions: table, meanOfActivities, activities, folds,
     seconds: (performance.now() - t0) / 1000, quick: !!opts.quick,
   };
+}
+
+/** The ideal input's calibration (`--input truth`): the held-out subject's own height and arm chain. */
+function truthCalibration(db: MotionDatabase, subject: number): DeviceCalibration {
+  return { body: userBody(db, subject), heightFrom: 'truth', armSpanFrom: 'truth' };
 }
 
 /**

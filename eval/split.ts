@@ -1,24 +1,117 @@
-// The tuning split: parameters are chosen on the "tune" half of the held-out frames and reported on all.
-// A held-out clip belongs to "tune" when its trial number (the digits after the last "_") is odd, and to
-// "holdout" when it is even; the one-trial halves split sends its first half to "tune", its second to
-// "holdout". The searched database is whatever the fold's protocol leaves in: the split only chooses
-// which held-out frames a tuning run replays.
+// The tuning split, read from eval/split.json (the one file that says which frames may tune parameters).
+//
+// Every held-out frame is on the "tune" side or the "untuned" side. Tuning runs (`--split tune`) replay only
+// tune frames and search only windows that touch no untuned frame, so nothing untuned can reach a choice;
+// the report gives every headline number on the untuned side (`untuned` blocks) beside the all-frames one.
+// By subject where an activity has more than two subjects, otherwise by trial; a `halves` trial tunes on
+// its first half (its clips laid end to end) and is untuned on its second; a trial not in the file is untuned.
+import { existsSync, readFileSync } from 'node:fs';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
-import type { Fold, Segment } from './folds.ts';
+import type { Segment } from './folds.ts';
 
 export type SplitName = 'tune' | 'holdout' | 'all';
+export type Side = 'tune' | 'untuned';
 
-export function trialNumber(trial: string): number {
-  const m = /(\d+)\D*$/.exec(trial);
-  return m ? Number(m[1]) : NaN;
+export interface SplitRule { by: 'subject' | 'trial'; tune: string[]; halves?: string[] }
+export interface SplitFile { activities: Record<string, SplitRule> }
+
+function findSplitFile(): string {
+  let d = dirname(fileURLToPath(import.meta.url));
+  while (!existsSync(join(d, 'eval', 'split.json')) && dirname(d) !== d) d = dirname(d);
+  return join(d, 'eval', 'split.json');
 }
 
-export function splitOf(db: MotionDatabase, fold: Fold, seg: Segment): 'tune' | 'holdout' {
-  if (fold.split === 'halves') return fold.name.endsWith('first half') ? 'tune' : 'holdout';
-  return trialNumber(db.meta.clips[seg.clip].trial) % 2 === 1 ? 'tune' : 'holdout';
+let cached: SplitFile | null = null;
+export function loadSplit(file = findSplitFile()): SplitFile {
+  if (!cached || file !== findSplitFile()) cached = JSON.parse(readFileSync(file, 'utf8')) as SplitFile;
+  return cached;
 }
 
-export function segmentFilterFor(split: SplitName): ((db: { db: MotionDatabase }, fold: Fold, seg: Segment) => boolean) | undefined {
+/** Frame ranges [a, b) of one clip (its own frame numbers). */
+export type Ranges = [number, number][];
+
+/** Checks the rule fits the database: an activity of more than two subjects must be split by subject. */
+export function checkRule(db: MotionDatabase, activity: string, rule: SplitRule | undefined): void {
+  const subjects = new Set(db.meta.clips.map((c) => c.subject)).size;
+  if (subjects > 2 && rule && rule.by !== 'subject') {
+    throw new Error(`eval/split.json: ${activity} has ${subjects} subjects, so its tuning set must be chosen by subject`);
+  }
+}
+
+/** The untuned frames of one clip, as ranges of its frames. */
+export function untunedRangesOfClip(db: MotionDatabase, activity: string, clip: number, split = loadSplit()): Ranges {
+  const rule = split.activities[activity];
+  checkRule(db, activity, rule);
+  const c = db.meta.clips[clip];
+  if (!rule) return [[0, c.frames]];
+  if (rule.halves?.includes(c.trial)) {
+    // The trial's clips in time order, laid end to end; the second half is untuned.
+    const clips = db.meta.clips.map((x, i) => ({ x, i })).filter(({ x }) => x.trial === c.trial)
+      .sort((a, b) => a.x.firstSourceFrame - b.x.firstSourceFrame || a.i - b.i);
+    const total = clips.reduce((n, { x }) => n + x.frames, 0), mid = Math.floor(total / 2);
+    let start = 0;
+    for (const { x, i } of clips) { if (i === clip) break; start += x.frames; }
+    const a = Math.max(0, mid - start);
+    return a >= c.frames ? [] : [[a, c.frames]];
+  }
+  const key = rule.by === 'subject' ? db.meta.subjects[c.subject]?.id ?? String(c.subject) : c.trial;
+  return rule.tune.includes(key) ? [] : [[0, c.frames]];
+}
+
+/** The complement of ranges within [0, n). */
+export function complement(r: Ranges, n: number): Ranges {
+  const out: Ranges = [];
+  let at = 0;
+  for (const [a, b] of r) { if (a > at) out.push([at, a]); at = Math.max(at, b); }
+  if (at < n) out.push([at, n]);
+  return out;
+}
+
+/** The part of a segment on one side, as ranges of the clip's frames within [seg.start, seg.end). */
+export function segmentRanges(db: MotionDatabase, activity: string, seg: Segment, side: Side, split = loadSplit()): Ranges {
+  const un = untunedRangesOfClip(db, activity, seg.clip, split);
+  const r = side === 'untuned' ? un : complement(un, db.meta.clips[seg.clip].frames);
+  const out: Ranges = [];
+  for (const [a, b] of r) {
+    const lo = Math.max(a, seg.start), hi = Math.min(b, seg.end);
+    if (hi > lo) out.push([lo, hi]);
+  }
+  return out;
+}
+
+/**
+ * Clears from `keep` every window one of whose samples (end − (windowSize − 1)·a … end, the interpolation
+ * floor included) lies on an untuned frame: a tuning run searches nothing untuned. Returns `keep`.
+ */
+export function dropUntunedWindows(db: MotionDatabase, activity: string, keep: Uint8Array, split = loadSplit()): Uint8Array {
+  const ranges = db.meta.clips.map((_, c) => untunedRangesOfClip(db, activity, c, split));
+  for (let w = 0; w < db.windows; w++) {
+    if (!keep[w]) continue;
+    const end = db.windowFrame[w];
+    const begin = Math.floor(end - (db.meta.windowSize - 1) * db.windowAug[w] + 1e-9);
+    if (ranges[db.windowClip[w]].some(([a, b]) => begin < b && end >= a)) keep[w] = 0;
+  }
+  return keep;
+}
+
+/** Source-frame ranges of a segment → frame ranges of its replay at `rate` (frame k ↔ source seg.start + k·fs/rate). */
+export function toReplayFrames(r: Ranges, seg: Segment, fs: number, rate: number, frames: number): Ranges {
+  const out: Ranges = [];
+  for (const [a, b] of r) {
+    const lo = Math.max(0, Math.ceil(((a - seg.start) * rate) / fs - 1e-9)), hi = Math.min(frames, Math.ceil(((b - seg.start) * rate) / fs - 1e-9));
+    if (hi > lo) out.push([lo, hi]);
+  }
+  return out;
+}
+
+/**
+ * A segment filter for one side of the split (the activity-detection evaluation's, eval/detect-mode.ts):
+ * 'tune' keeps the segments with tune frames, 'holdout' those with untuned frames, 'all' everything.
+ */
+export function segmentFilterFor(split: SplitName): ((d: { db: MotionDatabase; activity?: string }, fold: unknown, seg: Segment) => boolean) | undefined {
   if (split === 'all') return undefined;
-  return (d, fold, seg) => splitOf(d.db, fold, seg) === split;
+  const side: Side = split === 'tune' ? 'tune' : 'untuned';
+  return (d, _fold, seg) => segmentRanges(d.db, d.activity ?? (d.db.meta.kind === 'activity' ? d.db.meta.activity : d.db.meta.name), seg, side).length > 0;
 }

@@ -22,7 +22,7 @@ describe('end-to-end evaluation', () => {
     const walk: EvalDatabase = { name: 'walk', activity: 'walk', db: syntheticMotionDb({ name: 'walk' }) };
     const tiny = loadDatabase(join(__dirname, 'vectors', 'tiny.cmdb'));
     const lines: string[] = [];
-    const r = runEvaluation({ databases: [walk, tiny], log: (l) => lines.push(l) });
+    const r = runEvaluation({ databases: [walk, tiny], inputModel: 'truth', log: (l) => lines.push(l) });
     // One progress line per fold: 5 trials + 2 subjects + 2 halves.
     expect(lines).toHaveLength(9);
     expect(r.activities.walk.protocols.crossTrial).toMatchObject({ split: 'trial', folds: 5 });
@@ -60,7 +60,7 @@ describe('end-to-end evaluation', () => {
     expect(out.folds).toHaveLength(9);
     expect(out.targets.length).toBeGreaterThan(5);
     const svgs = readdirSync(dir).filter((f) => f.endsWith('.svg')).sort();
-    expect(svgs).toEqual(['fig4a-body-parts-crossSubject.svg', 'fig4a-body-parts-crossTrial.svg', 'fig4b-activities-crossSubject.svg', 'fig4b-activities-crossTrial.svg']);
+    expect(svgs).toEqual(['fig4a-body-parts-crossSubject.svg', 'fig4a-body-parts-crossTrial.svg', 'fig4b-activities-crossSubject.svg', 'fig4b-activities-crossTrial.svg', 'fig4c-joints-crossSubject.svg', 'fig4c-joints-crossTrial.svg']);
     for (const f of svgs) {
       const svg = readFileSync(join(dir, f), 'utf8');
       expect(svg.startsWith('<svg xmlns="http://www.w3.org/2000/svg"')).toBe(true);
@@ -77,7 +77,8 @@ describe('end-to-end evaluation', () => {
     const orig = console.log;
     console.log = (...a: unknown[]) => { log.push(a.join(' ')); };
     try {
-      expect(main(['--db', join(__dirname, 'vectors', 'tiny.cmdb'), '--quick', '--out', dir, '--conditions', 'coolmoves,ik'])).toBe(0);
+      // The test vector has no source BVH for the device model: the ideal input.
+      expect(main(['--db', join(__dirname, 'vectors', 'tiny.cmdb'), '--quick', '--out', dir, '--conditions', 'coolmoves,ik', '--input', 'truth'])).toBe(0);
     } finally { console.log = orig; }
     expect(existsSync(join(dir, 'README.md'))).toBe(true);
     expect(existsSync(join(dir, 'results.json'))).toBe(true);

@@ -5,7 +5,7 @@ import {
   IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, createInputFrame, type BodyCalibration,
 } from '../src/engine/types.ts';
 import {
-  DEFAULT_SPAN_RATIO, HAND_TIP, IkSolver, MAX_HEIGHT, PROPORTIONS, StandingHeightEstimator, TPoseSpanDetector, armSpanFromWrists,
+  DEFAULT_SPAN_RATIO, HAND_TIP, IkSolver, MAX_HEIGHT, PROPORTIONS, StandingHeightEstimator, STILL_TAU, TPoseSpanDetector, armSpanFromWrists,
   wristsFromArmSpan,
   boneLengthsForBody, handTipLength, heightFromHeadY, resolveBody, restOffsets, restPose, standingHeadHeight,
 } from '../src/engine/ik/index.ts';
@@ -142,8 +142,28 @@ describe('ik calibration', () => {
       for (let i = 90; i < 270 && d.state === 'waiting'; i++) { frame(f, i / 90, wrists); d.push(f); doneAt = i; }
       expect(d.state).toBe('done');
       expect((doneAt - 90) / 90).toBeGreaterThanOrEqual(0.5 - 1e-9);
-      expect((doneAt - 90) / 90).toBeLessThan(0.6);
+      // The hold starts once the low-passed wrists (STILL_TAU) have settled from the 0.65 m jump: ≈ 0.35 s.
+      expect((doneAt - 90) / 90).toBeLessThan(0.5 + 4 * STILL_TAU);
       expect(d.armSpan).toBeCloseTo(1.74, 6);
+    });
+
+    it('takes a T-pose held through tracking noise (2 mm white noise per axis on each wrist)', () => {
+      // Without the stillness test's low-pass, the noise alone moves a wrist ≈ 0.4 m/s and nothing is taken.
+      const d = new TPoseSpanDetector(0.5, 10), f = createInputFrame();
+      let seed = 11;
+      const gauss = () => {
+        let u = 0;
+        for (let i = 0; i < 12; i++) { seed = (seed * 16807) % 2147483647; u += seed / 2147483647; }
+        return u - 6; // Irwin–Hall: σ 1
+      };
+      d.start(0, 1.7);
+      for (let i = 0; i < 180 && d.state === 'waiting'; i++) {
+        frame(f, i / 90, wrists);
+        for (const at of [IN_LEFT_POS, IN_RIGHT_POS]) for (let a = 0; a < 3; a++) f[at + a] += 0.002 * gauss();
+        d.push(f);
+      }
+      expect(d.state).toBe('done');
+      expect(d.armSpan).toBeCloseTo(1.74, 1);
     });
 
     it('ignores moving arms, an untracked hand and arms held too low or too close; gives up after the timeout', () => {

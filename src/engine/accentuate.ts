@@ -15,21 +15,17 @@ import { alignmentWeights, kovarYaw, rotateYaw } from './align.ts';
 import { blendPoses, inverseDistanceWeights } from './blend.ts';
 import { ewmaStep, matchWeight, MW_DIST, MW_MIN, MW_SCALE, MW_STEPS, MW_STEP_WEIGHT, MW_WEIGHT } from './smooth.ts';
 import {
-  clipsKept, enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo, wristSpan,
+  clipsKept, enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo, userBoneLengths,
 } from './retarget.ts';
 import { windowHeadHeights, withHeadHeight } from './head-height.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
 import { twoBone } from './ik/two-bone.ts';
-import { wristsFromArmSpan } from './ik/calibration.ts';
 import { DEFAULT_FOOT_LOCK, FootLock, FL_DT, FL_HEAD_SPEED, FL_STEP_WEIGHT, FL_MIX, FL_WEIGHT_L, FL_WEIGHT_R, FL_YAW, type FootLockParams } from './foot-lock.ts';
 import { CONTACT_LEFT_FOOT, CONTACT_LEFT_TOES, CONTACT_RIGHT_FOOT, CONTACT_RIGHT_TOES } from './dbtypes.ts';
 
 /** The joints smoothLegsInWorld predicts in the world. Not the hips and thighs: the bones are rebuilt from the
  * hips, so moving the hips with the legs would only translate the body, which is then hung from the head. */
 const WORLD_LEG_JOINTS = Int8Array.from([J.leftLowerLeg, J.leftFoot, J.leftToes, J.rightLowerLeg, J.rightFoot, J.rightToes]);
-/** The bones a calibrated arm span sets: chest to wrist, both arms. */
-const ARM_BONES = [...LEFT_ARM, ...RIGHT_ARM];
-
 export interface AccentParams extends FootLockParams {
   kLeft: number;
   kRight: number;
@@ -191,6 +187,8 @@ export class Accentuator implements PoseSolver {
   private readonly c = alignmentWeights(9);
   private readonly blended = new Float32Array(POSE_FLOATS);
   private readonly smoothed = new Float32Array(POSE_FLOATS);
+  /** The last pose before the wrists were pulled onto the tracked hands (the evaluation's rawHandCm). */
+  readonly unpulled = new Float32Array(POSE_FLOATS);
   private readonly ikPose = new Float32Array(POSE_FLOATS);
   /** The IK solver's pose of the last frame (the fallback's target; read-only). */
   get ik(): Float32Array { return this.ikPose; }
@@ -290,16 +288,8 @@ export class Accentuator implements PoseSolver {
    * instead changed nothing measurable (tuning split, docs/evaluation.md).
    */
   private scaleBones(): void {
-    const h = this.body.height, r = this.relLengths;
-    for (let j = 0; j < JOINT_COUNT; j++) this.lengths[j] = r[j] * h;
-    this.f[F_TO_DB] = this.refHeight / h;
-    if (!(this.body.armSpan > 0)) return;
-    // Chest → wrist along the arm, as a fraction of height (the T-pose's half wrist distance).
-    const dbReach = wristSpan(r) / 2;
-    const userReach = wristsFromArmSpan(this.body.armSpan, h) / (2 * h);
-    if (!(dbReach > 0 && userReach > 0)) return;
-    const k = userReach / dbReach;
-    for (const j of ARM_BONES) this.lengths[j] *= k;
+    userBoneLengths(this.relLengths, this.body, this.lengths);
+    this.f[F_TO_DB] = this.refHeight / this.body.height;
   }
 
   /** The backend searched once any deferred build is done. */
@@ -600,7 +590,7 @@ export class Accentuator implements PoseSolver {
   /** The user's body: the smoothed pose with exact bones, hung under the head, mixed with IK, hands pulled. */
   private compose(input: Float64Array, out: Float32Array): void {
     const s = this.f[F_MIX];
-    if (!this.hasSmoothed || !(s > 0)) { out.set(this.ikPose); this.footLock.reset(); return; }
+    if (!this.hasSmoothed || !(s > 0)) { out.set(this.ikPose); this.unpulled.set(out); this.footLock.reset(); return; }
     const nl = this.matches[0], nr = this.matches[1];
     out.set(this.smoothed);
     enforceBoneLengths(out, this.lengths, this.scratch);
@@ -625,6 +615,7 @@ export class Accentuator implements PoseSolver {
       translateJointTo(out, J.head, this.ikPose, J.head);
       lengths = this.mixedLengths;
     }
+    this.unpulled.set(out);
     this.pullHands(out, input, lengths);
     if (this.params.floorContact) this.keepFeetAboveFloor(out, lengths);
     for (let i = 0; i < HINGES.length; i++) limitHingeAngle(out, HINGES[i][0], HINGES[i][1], HINGES[i][2], this.hingeLimit);

@@ -2,6 +2,8 @@
 // the user's height, the pose hung under the headset, joint angles limited.
 import { JOINT_COUNT, LEFT_ARM, PARENTS, POSE_FLOATS, RIGHT_ARM, J } from './skeleton.ts';
 import type { MotionDatabase } from './dbtypes.ts';
+import type { BodyCalibration } from './types.ts';
+import { wristsFromArmSpan } from './ik/calibration.ts';
 
 /** The clips with the given indices (all when null): what the engine may learn proportions from. */
 function selectedClips(db: MotionDatabase, clips: ArrayLike<number> | null) {
@@ -51,6 +53,26 @@ export function wristSpan(lengths: ArrayLike<number>): number {
   for (const j of LEFT_ARM) s += lengths[j];
   for (const j of RIGHT_ARM) s += lengths[j];
   return s;
+}
+
+/** The bones whose length a calibrated arm span sets: both arms, clavicle to wrist. */
+export const ARM_BONES: readonly number[] = [...LEFT_ARM, ...RIGHT_ARM];
+
+/**
+ * The user's bones (metres) in a database's proportions: `rel` (relativeBoneLengths) times the height, and,
+ * when the arm span was calibrated, arms of the user's own length (chest to wrist: half the T-pose wrist
+ * distance, wristsFromArmSpan). The accentuation engine and the evaluation's fair IK baseline both use it.
+ */
+export function userBoneLengths<T extends Float64Array | Float32Array>(rel: ArrayLike<number>, body: BodyCalibration, out: T): T {
+  const h = body.height;
+  for (let j = 0; j < JOINT_COUNT; j++) out[j] = rel[j] * h;
+  if (!(body.armSpan > 0)) return out;
+  const dbReach = wristSpan(rel) / 2;
+  const userReach = wristsFromArmSpan(body.armSpan, h) / (2 * h);
+  if (!(dbReach > 0 && userReach > 0)) return out;
+  const k = userReach / dbReach;
+  for (const j of ARM_BONES) out[j] *= k;
+  return out;
 }
 
 /** The database's reference height: the frame-weighted mean of its subjects' heights. */

@@ -18,6 +18,8 @@ export interface EngineSession extends PoseSolver {
   readonly buildMs: number;
   /** The last frame's global match weight. */
   readonly matchWeight: number;
+  /** The last frame's pose before the wrists were pulled onto the tracked hands. */
+  readonly rawPose: Float32Array;
   setParams(p: SessionParams): void;
   /**
    * Leaves one clip's windows (and their augmented copies) out of the search, or only the windows that
@@ -74,6 +76,7 @@ export function createEngine(db: MotionDatabase, opts: { params?: SessionParams;
     get backend() { return acc.backend; },
     get buildMs() { return buildMs; },
     get matchWeight() { return acc.matchWeight; },
+    get rawPose() { return acc.unpulled; },
     reset: () => acc.reset(),
     setBody: (b: BodyCalibration) => acc.setBody(b),
     solve: (input, out) => acc.solve(input, out),

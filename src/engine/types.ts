@@ -6,7 +6,7 @@
  * One XR frame of tracking input, in a Float64Array of INPUT_FLOATS (time needs float64: a session lasts hours).
  * Positions in metres in the `local-floor` space (Y up, floor at y = 0); quaternions x, y, z, w.
  * The head is the canonical head joint (base of the skull), which the app derives from the headset's
- * viewer pose; the hands are the wrists, derived from the controllers' grip poses (src/app/xr-input.ts).
+ * viewer pose; the hands are the wrists, derived from the controllers' grip poses (src/engine/xr-input.ts).
  * A tracked flag of 0 means that device's pose is stale or missing this frame.
  */
 export const IN_TIME = 0;

@@ -9,7 +9,7 @@ import {
   chooseFrameRate, EYES_TO_HEAD_JOINT, GRIP_TO_WRIST, HandSource, heightFromEyes, RateMeter, RAY_TO_WRIST,
   writeHand, writeHead, type PoseLike,
 } from '../../src/app/xr-input.ts';
-import { ArmResolver, MAX_HAND_OFFSET } from '../../src/app/arm-resolve.ts';
+import { ArmResolver, MAX_HAND_OFFSET } from '../../src/engine/arm-resolve.ts';
 import { ClipReplay, chooseReplayClip } from '../../src/app/demo.ts';
 import { defaultDatabase, needsAttribution, parseIndex } from '../../src/app/settings.ts';
 import { readMotionDatabase } from '../../src/engine/motiondb.ts';

@@ -8,7 +8,7 @@ import { PROPORTIONS } from '../../engine/ik/proportions.ts';
 import { fetchMotionDatabase } from '../../engine/motiondb.ts';
 import { IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME } from '../../engine/types.ts';
 import { ClipReplay, chooseReplayClip } from '../demo.ts';
-import { chooseFrameRate, heightFromEyes } from '../xr-input.ts';
+import { calibratedHeight, chooseFrameRate } from '../xr-input.ts';
 import {
   attributionLine, AUTO, DEFAULT_SETTINGS, defaultDatabase, needsAttribution, parseIndex, prettyName, SLIDERS,
   type AvatarChoice, type DbEntry, type Settings, type SliderId,
@@ -477,7 +477,7 @@ export class PlayMode implements Mode {
       this.core.messages.note('seated calibration: sit still and look ahead');
     }
     else if (id === 'calibrate') {
-      s.height = Math.min(2.3, Math.max(1.0, heightFromEyes(this.live.input.eyeHeight)));
+      s.height = calibratedHeight(this.live.input.eyeHeight);
       this.applyBody();
       this.core.emit('calibration', { height: s.height, armSpan: s.armSpan });
       // The arms can't be out while aiming at the button: the press arms the T-pose detector.

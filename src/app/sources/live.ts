@@ -8,7 +8,7 @@
 import { EngineClient } from '../../worker/client.ts';
 import { createInputFrame, type PoseSolver } from '../../engine/types.ts';
 import { EngineState, FrameFlag, roundInputToStreamPrecision, type StreamFrame } from '../../stream/frame.ts';
-import { ArmResolver } from '../arm-resolve.ts';
+import { ArmResolver } from '../../engine/arm-resolve.ts';
 import { Exaggeration } from '../../engine/exaggerate.ts';
 import { SeatedMapping } from '../../engine/seated.ts';
 import { EnergyMeter } from '../../engine/energy.ts';

@@ -88,11 +88,14 @@ export class StandingHeightEstimator {
   }
 }
 
+/** Time constant of the wrists' low-pass for TPoseSpanDetector's stillness test (s). */
+export const STILL_TAU = 0.1;
+
 /**
  * Measures the arm span from a held T-pose, after a calibration press: the user cannot aim at a button
  * with their arms out, so the press arms the detector and the pose is caught when it is held. A frame
  * counts when both hands are tracked, both wrists are level with the shoulders (0.05–0.45 m below the head
- * joint), at least 0.75 × height apart and still (< 0.15 m/s); once such frames have run for `holdSeconds`
+ * joint), at least 0.75 × height apart and still (< 0.15 m/s, low-passed so tracking noise does not count as motion); once such frames have run for `holdSeconds`
  * without a break the span is taken from the median wrist distance (armSpanFromWrists). Allocation-free.
  */
 export class TPoseSpanDetector {
@@ -118,7 +121,7 @@ export class TPoseSpanDetector {
     this.deadline = time + this.timeoutSeconds;
     this.count = 0;
     this.heldSince = NaN;
-    this.last[0] = NaN;
+    this.last.fill(NaN);
     this.armSpan = 0;
   }
 
@@ -129,13 +132,17 @@ export class TPoseSpanDetector {
     if (t > this.deadline) { this.state = 'timeout'; return; }
     const L = this.last;
     const dt = t - L[0];
-    let movedL = 0, movedR = 0; // squared displacement of each wrist since the last frame
+    // Stillness from low-passed wrists (time constant STILL_TAU): tracking noise moves a wrist a few mm
+    // every frame (2 mm white noise: ≈ 0.4 m/s at 90 Hz, above the threshold), a moving arm keeps its speed.
+    const first = !(dt > 0) || !Number.isFinite(L[1]);
+    const k = first ? 1 : 1 - Math.exp(-dt / STILL_TAU);
+    let movedL = 0, movedR = 0; // squared displacement of each low-passed wrist since the last frame
     for (let a = 0; a < 3; a++) {
-      const dl = input[IN_LEFT_POS + a] - L[1 + a], dr = input[IN_RIGHT_POS + a] - L[4 + a];
-      movedL += dl * dl; movedR += dr * dr;
-      L[1 + a] = input[IN_LEFT_POS + a]; L[4 + a] = input[IN_RIGHT_POS + a];
+      const dl = k * (input[IN_LEFT_POS + a] - L[1 + a]), dr = k * (input[IN_RIGHT_POS + a] - L[4 + a]);
+      if (!first) { movedL += dl * dl; movedR += dr * dr; }
+      L[1 + a] = first ? input[IN_LEFT_POS + a] : L[1 + a] + dl; L[4 + a] = first ? input[IN_RIGHT_POS + a] : L[4 + a] + dr;
     }
-    const still = dt > 0 && Math.sqrt(Math.max(movedL, movedR)) < 0.15 * dt;
+    const still = !first && Math.sqrt(Math.max(movedL, movedR)) < 0.15 * dt;
     L[0] = t;
     const headY = input[IN_HEAD_POS + 1];
     const dyL = headY - input[IN_LEFT_POS + 1], dyR = headY - input[IN_RIGHT_POS + 1];

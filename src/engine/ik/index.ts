@@ -6,7 +6,7 @@ export {
   MAX_SPAN_RATIO, resolveBody, restPose, restOffsets, boneLengthsForBody, standingHeadHeight, handTipLength,
   type ResolvedBody,
 } from './proportions.ts';
-export { heightFromHeadY, armSpanFromWrists, wristsFromArmSpan, StandingHeightEstimator, TPoseSpanDetector } from './calibration.ts';
+export { heightFromHeadY, armSpanFromWrists, wristsFromArmSpan, StandingHeightEstimator, STILL_TAU, TPoseSpanDetector } from './calibration.ts';
 export { solveTwoBone, solveTwoBoneDir } from './two-bone.ts';
 export { Locomotion, DEFAULT_LOCOMOTION, type LocomotionOptions } from './locomotion.ts';
 export { Torso, DEFAULT_TORSO, type TorsoOptions } from './torso.ts';

@@ -137,3 +137,34 @@ export function handTipLength(body: BodyCalibration | null | undefined): number 
   const r = resolveBody(body);
   return HAND_TIP * r.armScale * r.height;
 }
+
+/**
+ * Rest offsets (as restOffsets) with the table's bone directions but the given bone lengths (metres,
+ * JOINT_COUNT values, parent → joint): a skeleton in another source's proportions — a motion database's,
+ * as the evaluation's fair IK baseline is set up (IkSolver.setProportions). The root keeps the table's
+ * rest position; restPoseFromOffsets puts the feet on the floor.
+ */
+export function restOffsetsWithLengths<T extends FloatArray>(body: BodyCalibration | null | undefined, lengths: ArrayLike<number>, out: T): T {
+  restOffsets(body, out);
+  for (let j = 1; j < JOINT_COUNT; j++) {
+    const x = out[3 * j], y = out[3 * j + 1], z = out[3 * j + 2];
+    const l = Math.sqrt(x * x + y * y + z * z);
+    const k = l > 1e-9 ? lengths[j] / l : 0;
+    out[3 * j] = x * k; out[3 * j + 1] = y * k; out[3 * j + 2] = z * k;
+  }
+  return out;
+}
+
+/**
+ * The rest pose (world joint positions) of a set of rest offsets, the root at x = z = 0 and raised so the
+ * ankles stand `ankleY` above the floor. Returns `out`.
+ */
+export function restPoseFromOffsets<T extends FloatArray>(offsets: ArrayLike<number>, ankleY: number, out: T): T {
+  for (let j = 0; j < JOINT_COUNT; j++) {
+    const p = PARENTS[j];
+    for (let c = 0; c < 3; c++) out[3 * j + c] = p < 0 ? 0 : out[3 * p + c] + offsets[3 * j + c];
+  }
+  const lift = ankleY - 0.5 * (out[3 * J.leftFoot + 1] + out[3 * J.rightFoot + 1]);
+  for (let j = 0; j < JOINT_COUNT; j++) out[3 * j + 1] += lift;
+  return out;
+}

@@ -34,7 +34,8 @@ import {
   DEFAULT_LOCOMOTION, FOOT_LIFT, FOOT_X, FOOT_YAW, FOOT_Z, LOCO_CX, LOCO_CZ, LOCO_DT, LOCO_VX, LOCO_VZ,
   LOCO_YAW, Locomotion, type LocomotionOptions,
 } from './locomotion.ts';
-import { resolveBody, restOffsets, restPose, type ResolvedBody } from './proportions.ts';
+import { PROPORTIONS, resolveBody, restOffsets, restOffsetsWithLengths, restPose, restPoseFromOffsets, type ResolvedBody } from './proportions.ts';
+import { userBoneLengths } from '../retarget.ts';
 import {
   DEFAULT_TORSO, SEG_CHEST, SEG_PELVIS, TORSO_PARAMS, T_BODY_YAW, T_HEAD_YAW, T_MIN_HIPS_Y, T_SPINE_LENGTH,
   T_STANDING_HEAD_Y, T_SUPPORT_X, T_SUPPORT_Z, Torso, type TorsoOptions,
@@ -113,6 +114,9 @@ export class IkSolver implements PoseSolver {
   readonly handQuats = new Float32Array(8);
 
   private body: ResolvedBody = resolveBody(DEFAULT_BODY);
+  private lastBody: BodyCalibration = { ...DEFAULT_BODY };
+  private relLengths: Float64Array | null = null;
+  private readonly userLengths = new Float64Array(JOINT_COUNT);
   private readonly off = new Float64Array(POSE_FLOATS);
   private readonly len = new Float64Array(JOINT_COUNT);
   private readonly rest = new Float64Array(POSE_FLOATS);
@@ -188,8 +192,17 @@ export class IkSolver implements PoseSolver {
   /** Changes the skeleton's proportions; keeps the temporal state (planted feet stay where they are). */
   setBody(body: BodyCalibration): void {
     this.body = resolveBody(body);
-    restOffsets(body, this.off);
-    restPose(body, this.rest);
+    this.lastBody = { height: body.height, armSpan: body.armSpan };
+    if (this.relLengths) {
+      // Another skeleton's proportions (setProportions): its bone lengths on the table's directions.
+      const b = this.body;
+      userBoneLengths(this.relLengths, { height: b.height, armSpan: body.armSpan > 0 ? b.armSpan : 0 }, this.userLengths);
+      restOffsetsWithLengths(body, this.userLengths, this.off);
+      restPoseFromOffsets(this.off, PROPORTIONS.leftFoot[1] * b.height, this.rest);
+    } else {
+      restOffsets(body, this.off);
+      restPose(body, this.rest);
+    }
     for (let j = 0; j < JOINT_COUNT; j++) {
       const l = j === 0 ? 0 : Math.hypot(this.off[3 * j], this.off[3 * j + 1], this.off[3 * j + 2]);
       this.len[j] = l;
@@ -200,6 +213,16 @@ export class IkSolver implements PoseSolver {
     f[F_STANDING_HEAD_Y] = this.rest[3 * J.head + 1];
     f[F_ANKLE_Y] = this.rest[3 * J.leftFoot + 1];
     f[F_HEIGHT] = this.body.height;
+  }
+
+  /**
+   * Proportions other than the table's: bone lengths as fractions of standing height (relativeBoneLengths
+   * of a motion database), scaled to the calibrated body as the accentuation engine scales them
+   * (userBoneLengths), on the table's rest directions; null returns to the table. Applied at once.
+   */
+  setProportions(rel: ArrayLike<number> | null): void {
+    this.relLengths = rel ? Float64Array.from(rel) : null;
+    this.setBody(this.lastBody);
   }
 
   solve(input: Float64Array, out: Float32Array): void {

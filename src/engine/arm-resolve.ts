@@ -18,9 +18,9 @@
 // the recent input nearest the pose in head and wrists is the one. When the engine leaves an
 // accentuation offset at the wrists this errs towards the input whose wrists are nearest, i.e. it
 // can only under-estimate the offset — the hand then sits closer to the controller, never further.
-import { IN_HEAD_POS, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS } from '../engine/types.ts';
-import { J, POSE_FLOATS } from '../engine/skeleton.ts';
-import { solveTwoBone } from '../engine/ik/index.ts';
+import { IN_HEAD_POS, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS } from './types.ts';
+import { J, POSE_FLOATS } from './skeleton.ts';
+import { solveTwoBone } from './ik/index.ts';
 
 /** Largest accentuation offset carried from the Worker's wrist to the current controller (m). */
 export const MAX_HAND_OFFSET = 0.04;
