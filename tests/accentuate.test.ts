@@ -117,20 +117,25 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(biggestStep).toBeLessThan(0.06);
   });
 
-  it('leaving out part of a clip drops exactly the windows that overlap those frames', () => {
+  it('leaving out part of a clip drops exactly the windows that read any of those frames', () => {
     const db = load('boxing');
     const engine = createEngine(db);
     const from = 600, to = 900, size = db.meta.windowSize;
     engine.excludeClip(0, from, to);
     const kept = engine.kept!;
-    let dropped = 0;
+    let dropped = 0, slow = 0;
     for (let w = 0; w < db.windows; w++) {
-      const f = db.windowFrame[w];
-      const overlaps = db.windowClip[w] === 0 && f >= from && f - size + 1 < to;
-      expect(kept[w], `window ${w} ending at ${f}`).toBe(overlaps ? 0 : 1);
+      const f = db.windowFrame[w], a = db.windowAug[w];
+      // The frames the window reads, enumerated: both neighbours of each of its samples f − (size − 1 − i)·a.
+      const read = new Set<number>();
+      for (let i = 0; i < size; i++) { const t = f - (size - 1 - i) * a; read.add(Math.floor(t + 1e-9)); read.add(Math.ceil(t - 1e-9)); }
+      if (a === 1.5) { expect(Math.max(...read) - Math.min(...read)).toBe(12); slow++; }
+      const overlaps = db.windowClip[w] === 0 && [...read].some((x) => x >= from && x < to);
+      expect(kept[w], `window ${w} ending at ${f}, speed ${a}`).toBe(overlaps ? 0 : 1);
       dropped += overlaps ? 1 : 0;
     }
     expect(dropped).toBeGreaterThan(0);
+    expect(slow).toBeGreaterThan(0); // the database has 1.5× windows, which reach 12 frames back
     engine.excludeClip(null);
     expect(engine.kept).toBeNull();
   });

@@ -91,13 +91,14 @@ export function createEngine(db: MotionDatabase, opts: { params?: SessionParams;
     excludeClip(clip: number | null, from = 0, to = Number.MAX_SAFE_INTEGER) {
       if (clip === null) keep = null;
       else {
-        // A window ending at frame f spans f − windowSize + 1 … f: it overlaps [from, to) when f ≥ from
-        // and f − windowSize + 1 < to.
-        const last = to + db.meta.windowSize - 1;
+        // A window ending at frame f with speed factor a samples f − (windowSize − 1)·a … f, each sample
+        // interpolated between its two neighbouring frames: it reads frames ⌊f − (windowSize − 1)·a⌋ … f
+        // (a 1.5× window 12 frames back, not 8) and overlaps [from, to) when f ≥ from and that first frame < to.
         keep = new Uint8Array(db.windows);
         for (let w = 0; w < db.windows; w++) {
           const f = db.windowFrame[w];
-          keep[w] = db.windowClip[w] === clip && f >= from && f < last ? 0 : 1;
+          const first = Math.floor(f - (db.meta.windowSize - 1) * db.windowAug[w] + 1e-9);
+          keep[w] = db.windowClip[w] === clip && f >= from && first < to ? 0 : 1;
         }
       }
       rebuild();

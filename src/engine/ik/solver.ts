@@ -172,6 +172,9 @@ export class IkSolver implements PoseSolver {
     primeOnce();
   }
 
+  /** The rest pose of the body in use (T-pose, feet on the floor), world joint positions. Read only. */
+  get restJoints(): Float64Array { return this.rest; }
+
   /** The resolved body in use (clamped height, derived arm span). */
   get resolvedBody(): ResolvedBody { return this.body; }
 
