@@ -61,7 +61,7 @@ function main(argv: string[]): void {
   console.log(`tune: split ${split}; ${builds.join('; ')}`);
   for (const point of expandGrid(grid)) {
     const params = { ...base, ...toParams(point) };
-    const r = runEvaluation({ databases: dbs, conditions, protocols: o.protocols ?? ['crossTrial', 'crossSubject'], params, split, inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed }, extras: extrasLoader() });
+    const r = runEvaluation({ databases: dbs, conditions, protocols: o.protocols ?? ['crossTrial', 'crossSubject'], params, split, inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1] }, extras: extrasLoader() });
     const s = summary(r);
     const acts = Object.keys(r.activities);
     console.log(`${JSON.stringify(point).padEnd(48)} | CT full ${f(s['crossTrial.full'])} lower ${f(s['crossTrial.lower'])} mean ${f(s['crossTrial.mean'])} [${acts.map((a) => `${a} ${f(s[`crossTrial.${a}`])}`).join(', ')}] jit× ${f(s['crossTrial.jitterRatio'])} | CS full ${f(s['crossSubject.full'])} lower ${f(s['crossSubject.lower'])} [${acts.map((a) => `${a} ${f(s[`crossSubject.${a}`])}`).join(', ')}] jit× ${f(s['crossSubject.jitterRatio'])} | ${r.seconds.toFixed(0)} s`);

@@ -124,3 +124,27 @@ describe('the Worker\'s delay and the arm re-solve', () => {
     expect(Math.hypot(out[3 * J.leftHand] - last[IN_LEFT_POS], out[3 * J.leftHand + 1] - last[IN_LEFT_POS + 1], out[3 * J.leftHand + 2] - last[IN_LEFT_POS + 2])).toBeLessThan(0.045);
   });
 });
+
+describe('the arm re-solve keeps standing feet on the floor', () => {
+  it('follows the head up and sideways, but not down through the floor', () => {
+    const ik = new IkSolver({ height: 1.7, armSpan: 0 });
+    const f = createInputFrame(), pose = new Float32Array(POSE_FLOATS), out = new Float32Array(POSE_FLOATS);
+    f[IN_HEAD_POS + 1] = 1.5; f[IN_LEFT_TRACKED] = 0; f[IN_RIGHT_TRACKED] = 0;
+    for (let t = 0; t < 60; t++) { f[IN_TIME] = t / 90; ik.solve(f, pose); }
+    let low = Infinity;
+    for (const j of [J.leftFoot, J.leftToes, J.rightFoot, J.rightToes]) low = Math.min(low, pose[3 * j + 1]);
+    // Stand the pose exactly on the floor, as the engine's floor contact does.
+    for (let i = 1; i < POSE_FLOATS; i += 3) pose[i] -= low;
+    const arms = new ArmResolver();
+    arms.remember(f);
+    const now = Float64Array.from(f);
+    now[IN_HEAD_POS + 1] = pose[3 * J.head + 1] - 0.01; now[IN_HEAD_POS] = pose[3 * J.head] + 0.02; // 1 cm down, 2 cm sideways
+    arms.apply(pose, now, out, f[IN_TIME]);
+    for (const j of [J.leftFoot, J.leftToes, J.rightFoot, J.rightToes]) expect(out[3 * j + 1]).toBeGreaterThanOrEqual(pose[3 * j + 1] - 1e-6);
+    expect(out[3 * J.head]).toBeCloseTo(now[IN_HEAD_POS], 6);
+    now[IN_HEAD_POS + 1] = pose[3 * J.head + 1] + 0.01; // up: followed exactly
+    arms.apply(pose, now, out, f[IN_TIME]);
+    expect(out[3 * J.head + 1]).toBeCloseTo(now[IN_HEAD_POS + 1], 6);
+  });
+});
+

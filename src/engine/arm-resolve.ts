@@ -3,7 +3,8 @@
 // The CoolMoves pose arrives from the Worker one frame (or so) after the input it answers, while the
 // camera and the controllers are drawn from the current frame's XR poses. Where the user looks
 // hardest — their hands — a frame of lag would show. So before drawing, the Worker's pose is
-//   1. moved with the head: translated by (current head joint − the pose's head joint);
+//   1. moved with the head: translated by (current head joint − the pose's head joint), except that feet
+//      standing on the floor are not pushed through it;
 //   2. given back its accentuation: each wrist goes to the *current* wrist target plus the offset
 //      the Worker put between its wrist and the input wrist of the frame it answered (clamped, so a
 //      wild pose can't carry the hand away from the controller);
@@ -25,6 +26,8 @@ import { solveTwoBone } from './ik/index.ts';
 /** Largest accentuation offset carried from the Worker's wrist to the current controller (m). */
 export const MAX_HAND_OFFSET = 0.04;
 const RING = 12;
+
+const FEET = [J.leftFoot, J.leftToes, J.rightFoot, J.rightToes] as const;
 
 const ARMS = [
   { a: J.leftUpperArm, b: J.leftLowerArm, c: J.leftHand, pos: IN_LEFT_POS, tracked: IN_LEFT_TRACKED },
@@ -70,8 +73,14 @@ export class ArmResolver {
     this.framesBehind = best;
     const slot = best >= 0 && this.matchError < 0.3 ? ((this.count - 1 - best) % RING) * INPUT_FLOATS : -1;
 
-    // 1. Follow the head.
-    const sx = current[IN_HEAD_POS] - px, sy = current[IN_HEAD_POS + 1] - py, sz = current[IN_HEAD_POS + 2] - pz;
+    // 1. Follow the head — but never down through the floor: a pose standing on it (the engine's floor
+    // contact) keeps its feet there when the head moved down since (descending a ladder, sitting down, or
+    // just the headset's tracking noise); the head then sits at most that frame's descent above the camera.
+    const sx = current[IN_HEAD_POS] - px, sz = current[IN_HEAD_POS + 2] - pz;
+    let sy = current[IN_HEAD_POS + 1] - py;
+    let low = Infinity;
+    for (const j of FEET) low = Math.min(low, pose[3 * j + 1]);
+    if (low >= 0 && low + sy < 0) sy = -low;
     if (Number.isFinite(sx + sy + sz)) {
       for (let i = 0; i < POSE_FLOATS; i += 3) { out[i] += sx; out[i + 1] += sy; out[i + 2] += sz; }
     }
