@@ -16,6 +16,7 @@ import { consoleTable, resultJsonText, writeOutputs } from './report.ts';
 import type { SplitName } from './split.ts';
 import { detectMain } from './detect-mode.ts';
 import { DEFAULT_DEVICE, DEVICE_RATES, loadDeviceExtras, type DeviceExtras } from './device.ts';
+import { DEFAULT_INPUT_FILTER, type InputFilterParams } from '../src/engine/input-filter.ts';
 
 /** The repository root: the nearest folder above this file with a package.json (works from eval/ and .build/eval/). */
 function findRoot(): string {
@@ -45,6 +46,8 @@ export interface CliOptions {
   seed: number;
   /** σ of the device's position noise (m): head, controllers. */
   noise: [number, number];
+  /** The app's input filter (One Euro fcMin Hz, beta) or null for none. */
+  filter: InputFilterParams | null;
   /** With device input, also run CoolMoves on the ideal input (the device model's cost). */
   compare: boolean;
   help: boolean;
@@ -73,13 +76,15 @@ export const USAGE = `npm run eval -- [options]
   --rate 72|90|120      the device's display rate (default 90)
   --seed N              the device noise's seed (default 1)
   --noise H,C           the device noise's σ in mm, head and controllers (default 1,2)
+  --filter F,B|off      the app's input filter, One Euro cut-off at rest F Hz and speed coefficient B
+                        (src/engine/input-filter.ts; default ${DEFAULT_INPUT_FILTER.fcMin},${DEFAULT_INPUT_FILTER.beta}), or off
   --no-compare          with device input, skip the second CoolMoves run on the ideal input
   --detect              Auto's activity detection (confusion, accuracy, switch time) and the fallback's
                         cross-activity replay over every activity database, held-out trials (and any
                         --trials); merged into results.json as "detection" and "fallback"`;
 
 export function parseArgs(argv: readonly string[]): CliOptions {
-  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', inputModel: 'device', rate: DEFAULT_DEVICE.rate, seed: DEFAULT_DEVICE.seed, noise: [DEFAULT_DEVICE.headNoise, DEFAULT_DEVICE.handNoise], compare: true, detect: false, help: false };
+  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', inputModel: 'device', rate: DEFAULT_DEVICE.rate, seed: DEFAULT_DEVICE.seed, noise: [DEFAULT_DEVICE.headNoise, DEFAULT_DEVICE.handNoise], filter: DEFAULT_DEVICE.filter, compare: true, detect: false, help: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const [flag, inline] = a.startsWith('--') && a.includes('=') ? [a.slice(0, a.indexOf('=')), a.slice(a.indexOf('=') + 1)] : [a, undefined];
@@ -140,6 +145,14 @@ export function parseArgs(argv: readonly string[]): CliOptions {
         const v = value().split(',').map(Number);
         if (v.length !== 2 || !v.every((x) => x >= 0)) throw new Error('--noise is HEAD,HANDS in mm, e.g. 1,2');
         o.noise = [v[0] / 1000, v[1] / 1000];
+        break;
+      }
+      case '--filter': {
+        const v = value();
+        if (v === 'off') { o.filter = null; break; }
+        const [fcMin, beta] = v.split(',').map(Number);
+        if (!(fcMin > 0 && beta >= 0)) throw new Error('--filter is FCMIN,BETA (Hz, Hz·s/m) or off');
+        o.filter = { ...DEFAULT_INPUT_FILTER, fcMin, beta };
         break;
       }
       case '--no-compare': o.compare = false; break;
@@ -256,7 +269,7 @@ export function main(argv: readonly string[]): number {
     console.log(`eval: ${searched.map((d) => `${d.name} (${d.db.meta.clips.length} clips, ${d.db.windows} windows)`).join(', ')}; conditions ${o.conditions.join(', ')}${o.quick ? '; --quick' : ''}`);
     const result = runEvaluation({
       databases, external, conditions: o.conditions, protocols, params: o.params, quick: o.quick, split: o.split,
-      inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1] }, extras: extrasLoader(), log: (l) => console.log(l),
+      inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1], filter: o.filter }, extras: extrasLoader(), log: (l) => console.log(l),
     });
     if (o.inputModel === 'device' && o.compare && o.conditions.includes('coolmoves')) {
       console.log('eval: CoolMoves again on the ideal input (--input truth), for the device model\'s cost');

@@ -8,7 +8,8 @@
 //                        (ingest/device.py: the database stores no wrist orientation)
 //   sampled at --rate (72, 90 or 120 Hz) from the 90 Hz clip (positions linear, orientations nlerp), with
 //   seeded Gaussian position noise per sample and axis (σ 1 mm on the viewer, 2 mm on each grip), then
-//   writeHead / writeHand(Grip) → the engine's input frame.
+//   writeHead / writeHand(Grip) → the engine's input frame, rounded to float32 and filtered (InputFilter)
+//   as src/app/sources/live.ts does before either solver sees it.
 //   calibration: height = calibratedHeight(eye height) at a standing frame (the trial's T-pose frame when
 //   it has one, else its most upright level-headed frame); arm span = TPoseSpanDetector over the T-pose
 //   held for 2 s (the same frame with fresh noise each sample), or none when the trial has no T-pose.
@@ -23,6 +24,7 @@ import { calibratedHeight, eyesFromHeadJoint, gripFromWrist, HandSource, writeHa
 import { ArmResolver } from '../src/engine/arm-resolve.ts';
 import { TPoseSpanDetector } from '../src/engine/ik/calibration.ts';
 import { roundInputToStreamPrecision } from '../src/stream/frame.ts';
+import { DEFAULT_INPUT_FILTER, InputFilter, type InputFilterParams } from '../src/engine/input-filter.ts';
 import type { Segment } from './folds.ts';
 import type { Recording } from './replay.ts';
 
@@ -36,9 +38,11 @@ export interface DeviceOptions {
   seed: number;
   /** Frames between an input and the Worker's answer to it. */
   delayFrames: number;
+  /** The app's input filter (src/engine/input-filter.ts), applied to every frame as the app does; null: none. */
+  filter: InputFilterParams | null;
 }
 
-export const DEFAULT_DEVICE: DeviceOptions = { rate: 90, headNoise: 0.001, handNoise: 0.002, seed: 1, delayFrames: 1 };
+export const DEFAULT_DEVICE: DeviceOptions = { rate: 90, headNoise: 0.001, handNoise: 0.002, seed: 1, delayFrames: 1, filter: DEFAULT_INPUT_FILTER };
 export const DEVICE_RATES = [72, 90, 120] as const;
 
 /** What ingest/device.py writes for one database. */
@@ -173,6 +177,7 @@ export function deviceRecording(db: MotionDatabase, extras: DeviceExtras, seg: S
   const noise = new GaussianNoise(segmentSeed(o.seed, clip.name, seg.start));
   const hq = new Float64Array(4), lq = new Float64Array(4), rq = new Float64Array(4);
   const head = new Float64Array(3), left = new Float64Array(3), right = new Float64Array(3);
+  const filter = o.filter ? new InputFilter(o.filter) : null;
   for (let k = 0; k < frames; k++) {
     const u = (k * fs) / o.rate;
     const i0 = Math.min(Math.floor(u + 1e-9), Math.max(0, F - 2)), a = F > 1 ? u - i0 : 0;
@@ -190,6 +195,7 @@ export function deviceRecording(db: MotionDatabase, extras: DeviceExtras, seg: S
     nlerp(rq, 0, ex.rightGrip, 4 * f0, ex.rightGrip, 4 * f1, a);
     const frame = input.subarray(k * INPUT_FLOATS, (k + 1) * INPUT_FLOATS);
     writeDeviceFrame(frame, k / o.rate, head, hq, 0, left, lq, 0, right, rq, 0, noise, o);
+    filter?.apply(frame);
     for (let j = 0; j < JOINT_COUNT; j++) {
       for (let c = 0; c < 3; c++) {
         const g0 = db.head[7 * r0 + c] + db.poses[r0 * POSE_FLOATS + 3 * j + c];
@@ -239,8 +245,10 @@ export function calibrateDevice(
   const det = new TPoseSpanDetector();
   det.start(0, height);
   const n = Math.round(TPOSE_HOLD_SECONDS * o.rate);
+  const filter = o.filter ? new InputFilter(o.filter) : null;
   for (let k = 1; k <= n && det.state === 'waiting'; k++) {
     writeDeviceFrame(frame, k / o.rate, head, tpose.headQuat, 0, left, tpose.leftGrip, 0, right, tpose.rightGrip, 0, noise, o);
+    filter?.apply(frame);
     det.push(frame);
   }
   const ok = det.state === 'done';

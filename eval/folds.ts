@@ -5,8 +5,8 @@
 // record — whatever its speed factor — carries its clip and subject).
 //   crossTrial:   leave one trial out; every clip of the trial is held out, no window of it is searched.
 //   crossSubject: leave one subject out; only where the database has two or more subjects.
-//   halves:       a database of a single trial is split in time into two halves, each held out against
-//                 the other; the searched windows lie wholly in the other half and at least `guard`
+//   halves:       a database of a single trial (or each trial, where every subject has one) is split in
+//                 time into two halves, each held out against the other half of the same trial; the searched windows lie wholly in the other half and at least `guard`
 //                 frames away from the held-out half (a window spans frames end − 8·a … end).
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 
@@ -52,6 +52,12 @@ const wholeClip = (db: MotionDatabase, clip: number): Segment => ({ clip, start:
 export function crossTrialFolds(db: MotionDatabase, guard = HALVES_GUARD): Fold[] {
   const trials = trialsOf(db);
   if (trials.length < 2) return trials.length === 1 ? halvesFolds(db, trials[0], guard) : [];
+  // Every subject with a single trial (boxing 02 and 144, climbing 143 and 14): leaving a trial out would be
+  // leaving its subject out, which crossSubject already does; so each trial keeps the single-trial protocol,
+  // its two halves held out against each other and nothing else.
+  if (subjectsOf(db).every((s) => new Set(db.meta.clips.filter((c) => c.subject === s).map((c) => c.trial)).size === 1)) {
+    return trials.flatMap((t) => halvesFolds(db, t, guard, true));
+  }
   return trials.map((trial) => {
     const clips = clipsOfTrial(db, trial);
     const held = new Set(clips);
@@ -84,7 +90,7 @@ export function crossSubjectFolds(db: MotionDatabase): Fold[] {
  * Held-out frames are [0, mid) or [mid, F) of the trial's timeline; the searched windows are those whose
  * every sample lies at least `guard` frames beyond the held-out half.
  */
-export function halvesFolds(db: MotionDatabase, trial: string, guard = HALVES_GUARD): Fold[] {
+export function halvesFolds(db: MotionDatabase, trial: string, guard = HALVES_GUARD, onlyThisTrial = false): Fold[] {
   const clips = clipsOfTrial(db, trial);
   const startOf = new Map<number, number>();
   let total = 0;
@@ -105,7 +111,7 @@ export function halvesFolds(db: MotionDatabase, trial: string, guard = HALVES_GU
     for (let w = 0; w < db.windows; w++) {
       const c = db.windowClip[w];
       const s0 = startOf.get(c);
-      if (s0 === undefined) { keep[w] = 1; continue; } // another trial's window (not in a one-trial database)
+      if (s0 === undefined) { keep[w] = onlyThisTrial ? 0 : 1; continue; } // another trial's window
       const end = s0 + db.windowFrame[w];
       const begin = s0 + Math.floor(db.windowFrame[w] - (db.meta.windowSize - 1) * db.windowAug[w] + 1e-9);
       // Held-out first half [0, mid): windows must start at mid + guard or later.

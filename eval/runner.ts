@@ -217,11 +217,18 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
     const activity = task.searched.activity;
     const srcDb = task.database.db;
     // The frames replayed and scored: all of each segment, or one side of the tuning split.
+    // With a split, only that side's frames are replayed at all (cut into their own segments, each from a
+    // reset), so no untuned frame reaches a tuning run even as input.
     const side = split === 'tune' ? 'tune' : 'untuned';
     const segs = fold.segments.map((seg) => ({ ...seg, end: Math.min(seg.end, seg.start + maxFrames) }))
-      .filter((seg) => split === 'all' || segmentRanges(srcDb, task.database.activity, seg, side).length > 0);
+      .flatMap((seg) => (split === 'all' ? [seg] : segmentRanges(srcDb, task.database.activity, seg, side).map(([a, b]) => ({ clip: seg.clip, start: a, end: b }))))
+      .filter((seg) => seg.end - seg.start >= 2);
     if (segs.length === 0) return;
-    if (split === 'tune') fold = { ...fold, keep: dropUntunedWindows(task.searched.db, activity, Uint8Array.from(fold.keep)) };
+    if (split === 'tune') {
+      fold = { ...fold, keep: dropUntunedWindows(task.searched.db, activity, Uint8Array.from(fold.keep)) };
+      // A tune half whose other half is untuned has nothing left to search: no fold for tuning.
+      if (!fold.keep.some((k) => k)) return;
+    }
     const act = (activities[activity] ??= { databases: [], protocols: {}, conditions: {} });
     if (!act.databases.includes(task.searched.name)) act.databases.push(task.searched.name);
     const p = (act.protocols[protocol] ??= { split: fold.split, folds: 0, frames: 0 });
@@ -231,8 +238,8 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
       const rec = extras ? deviceRecording(srcDb, extras, seg, device) : { ...recordSegment(srcDb, seg), calibration: truthCalibration(srcDb, fold.subject) };
       const rate = rec.rate ?? srcDb.meta.sampleRate;
       const toFrames = (r: Ranges) => toReplayFrames(r, seg, srcDb.meta.sampleRate, rate, rec.frames);
-      const scoredPart: Ranges = split === 'all' ? [[0, rec.frames]] : toFrames(segmentRanges(srcDb, task.database.activity, seg, side));
-      return { ...rec, seg, all: scoredPart, untuned: toFrames(segmentRanges(srcDb, task.database.activity, seg, 'untuned')) };
+      const untuned: Ranges = split === 'all' ? toFrames(segmentRanges(srcDb, task.database.activity, seg, 'untuned')) : split === 'holdout' ? [[0, rec.frames]] : [];
+      return { ...rec, seg, all: [[0, rec.frames]] as Ranges, untuned };
     });
     const frames = recs.reduce((n, r) => n + r.all.reduce((m, [a, b]) => m + b - a, 0), 0);
     p.frames += frames;

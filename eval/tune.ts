@@ -12,6 +12,7 @@ import type { SessionParams } from '../src/engine/session.ts';
 import { extrasLoader, loadDatabases, parseArgs, ROOT } from './cli.ts';
 import { runEvaluation, type Condition, type EvalResult, type ProtocolKey } from './runner.ts';
 import type { SplitName } from './split.ts';
+import { DEFAULT_INPUT_FILTER } from '../src/engine/input-filter.ts';
 
 type Grid = Record<string, unknown[]>;
 
@@ -33,11 +34,11 @@ export function summary(r: EvalResult, cond: Condition = 'coolmoves'): Record<st
   for (const p of ['crossTrial', 'crossSubject'] as ProtocolKey[]) {
     const m = r.conditions[cond]?.[p];
     if (!m) continue;
-    out[`${p}.full`] = m.fullCm; out[`${p}.upper`] = m.upperCm; out[`${p}.lower`] = m.lowerCm;
+    out[`${p}.free`] = m.freeCm; out[`${p}.full`] = m.fullCm; out[`${p}.upper`] = m.upperCm; out[`${p}.lower`] = m.lowerCm;
     out[`${p}.hand`] = Math.max(m.leftHandCm, m.rightHandCm); out[`${p}.corr`] = Math.min(m.corrLeft, m.corrRight);
     out[`${p}.jitterRatio`] = m.jitter / m.gtJitter;
-    out[`${p}.mean`] = r.meanOfActivities[cond]?.[p]?.fullCm;
-    for (const [a, act] of Object.entries(r.activities)) out[`${p}.${a}`] = act.conditions[cond]?.[p]?.fullCm;
+    out[`${p}.mean`] = r.meanOfActivities[cond]?.[p]?.freeCm;
+    for (const [a, act] of Object.entries(r.activities)) out[`${p}.${a}`] = act.conditions[cond]?.[p]?.freeCm;
   }
   return out;
 }
@@ -60,15 +61,19 @@ function main(argv: string[]): void {
   const builds = dbs.map((d) => `${d.name}: stride ${d.db.meta.strideFrames}, ${d.db.meta.featureFrame}, weights ${d.db.meta.groupWeights.join('/')}`);
   console.log(`tune: split ${split}; ${builds.join('; ')}`);
   for (const point of expandGrid(grid)) {
-    const params = { ...base, ...toParams(point) };
-    const r = runEvaluation({ databases: dbs, conditions, protocols: o.protocols ?? ['crossTrial', 'crossSubject'], params, split, inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1] }, extras: extrasLoader() });
+    // Keys "filter.fcMin" / "filter.beta" set the app's input filter; the rest are engine parameters.
+    const filterKeys = Object.entries(point).filter(([k]) => k.startsWith('filter.'));
+    const engineKeys = Object.fromEntries(Object.entries(point).filter(([k]) => !k.startsWith('filter.')));
+    const filter = filterKeys.length ? { ...(o.filter ?? DEFAULT_INPUT_FILTER), ...Object.fromEntries(filterKeys.map(([k, v]) => [k.slice(7), v])) } : o.filter;
+    const params = { ...base, ...toParams(engineKeys) };
+    const r = runEvaluation({ databases: dbs, conditions, protocols: o.protocols ?? ['crossTrial', 'crossSubject'], params, split, inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1], filter }, extras: extrasLoader() });
     const s = summary(r);
     const acts = Object.keys(r.activities);
-    console.log(`${JSON.stringify(point).padEnd(48)} | CT full ${f(s['crossTrial.full'])} lower ${f(s['crossTrial.lower'])} mean ${f(s['crossTrial.mean'])} [${acts.map((a) => `${a} ${f(s[`crossTrial.${a}`])}`).join(', ')}] jit× ${f(s['crossTrial.jitterRatio'])} | CS full ${f(s['crossSubject.full'])} lower ${f(s['crossSubject.lower'])} [${acts.map((a) => `${a} ${f(s[`crossSubject.${a}`])}`).join(', ')}] jit× ${f(s['crossSubject.jitterRatio'])} | ${r.seconds.toFixed(0)} s`);
+    console.log(`${JSON.stringify(point).padEnd(48)} | CT free ${f(s['crossTrial.free'])} lower ${f(s['crossTrial.lower'])} mean ${f(s['crossTrial.mean'])} [${acts.map((a) => `${a} ${f(s[`crossTrial.${a}`])}`).join(', ')}] jit× ${f(s['crossTrial.jitterRatio'])} | CS free ${f(s['crossSubject.free'])} lower ${f(s['crossSubject.lower'])} [${acts.map((a) => `${a} ${f(s[`crossSubject.${a}`])}`).join(', ')}] jit× ${f(s['crossSubject.jitterRatio'])} | ${r.seconds.toFixed(0)} s`);
     if (conditions.length > 1) {
       for (const c of conditions.slice(1)) {
         const t = summary(r, c);
-        console.log(`    ${c.padEnd(16)} CT full ${f(t['crossTrial.full'])} | CS full ${f(t['crossSubject.full'])}`);
+        console.log(`    ${c.padEnd(16)} CT free ${f(t['crossTrial.free'])} | CS free ${f(t['crossSubject.free'])}`);
       }
     }
     appendFileSync(log, JSON.stringify({ label, split, builds, point, params: r.params, summary: s }, (_k, v) => (v === Infinity ? 'Infinity' : v)) + '\n');

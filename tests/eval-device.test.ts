@@ -52,7 +52,8 @@ describe('device model on a shipped database (ingest/device.py extras)', () => {
 
   it('without noise at 90 Hz the engine sees the mocap head and wrists (float32), with noise they move by ~σ', () => {
     const ideal = recordSegment(d.db, seg);
-    const clean = deviceRecording(d.db, extras, seg, { ...DEFAULT_DEVICE, headNoise: 0, handNoise: 0 });
+    const raw = { ...DEFAULT_DEVICE, filter: null }; // the conversion alone (the filter is tested below)
+    const clean = deviceRecording(d.db, extras, seg, { ...raw, headNoise: 0, handNoise: 0 });
     expect(clean.frames).toBe(ideal.frames);
     for (let t = 0; t < clean.frames; t++) {
       for (const at of [IN_HEAD_POS, IN_LEFT_POS, IN_RIGHT_POS]) {
@@ -60,8 +61,8 @@ describe('device model on a shipped database (ingest/device.py extras)', () => {
       }
       expect(clean.input[t * INPUT_FLOATS + IN_TIME]).toBeCloseTo(t / 90, 9);
     }
-    const noisy = deviceRecording(d.db, extras, seg);
-    const again = deviceRecording(d.db, extras, seg);
+    const noisy = deviceRecording(d.db, extras, seg, raw);
+    const again = deviceRecording(d.db, extras, seg, raw);
     expect(Array.from(noisy.input)).toEqual(Array.from(again.input)); // reproducible
     let sh = 0, sl = 0;
     for (let t = 0; t < noisy.frames; t++) {
@@ -76,9 +77,31 @@ describe('device model on a shipped database (ingest/device.py extras)', () => {
     expect(Math.abs(noisy.input[IN_LEFT_QUAT + 3] - 1)).toBeGreaterThan(1e-3);
   });
 
+  it('the app\'s input filter takes most of the noise\'s jerk off and follows the motion within millimetres', () => {
+    const jerk = (r: { input: Float64Array; frames: number }, at: number) => {
+      let s = 0;
+      for (let t = 3; t < r.frames; t++) {
+        let m = 0;
+        for (let a = 0; a < 3; a++) {
+          const x = (k: number) => r.input[(t - k) * INPUT_FLOATS + at + a];
+          m += (x(0) - 3 * x(1) + 3 * x(2) - x(3)) ** 2;
+        }
+        s += Math.sqrt(m);
+      }
+      return s / (r.frames - 3);
+    };
+    const noisy = deviceRecording(d.db, extras, seg, { ...DEFAULT_DEVICE, filter: null });
+    const filtered = deviceRecording(d.db, extras, seg);
+    const clean = deviceRecording(d.db, extras, seg, { ...DEFAULT_DEVICE, filter: null, headNoise: 0, handNoise: 0 });
+    for (const at of [IN_HEAD_POS, IN_LEFT_POS]) expect(jerk(filtered, at)).toBeLessThan(0.35 * jerk(noisy, at));
+    let err = 0;
+    for (let t = 0; t < clean.frames; t++) for (let a = 0; a < 3; a++) err += (filtered.input[t * INPUT_FLOATS + IN_LEFT_POS + a] - clean.input[t * INPUT_FLOATS + IN_LEFT_POS + a]) ** 2;
+    expect(Math.sqrt(err / (3 * clean.frames))).toBeLessThan(0.01); // a boxer's punches, lag included
+  });
+
   it('a 120 Hz device gives 4/3 the frames and the truth at the same instants', () => {
-    const r90 = deviceRecording(d.db, extras, seg, { ...DEFAULT_DEVICE, headNoise: 0, handNoise: 0 });
-    const r120 = deviceRecording(d.db, extras, seg, { ...DEFAULT_DEVICE, rate: 120, headNoise: 0, handNoise: 0 });
+    const r90 = deviceRecording(d.db, extras, seg, { ...DEFAULT_DEVICE, headNoise: 0, handNoise: 0, filter: null });
+    const r120 = deviceRecording(d.db, extras, seg, { ...DEFAULT_DEVICE, rate: 120, headNoise: 0, handNoise: 0, filter: null });
     expect(r120.frames).toBe(Math.floor(((seg.end - seg.start - 1) * 120) / 90) + 1);
     // Frame 4 at 120 Hz is frame 3 at 90 Hz (t = 1/30 s).
     for (let j = 0; j < 63; j++) expect(r120.truth[4 * POSE_FLOATS + j]).toBeCloseTo(r90.truth[3 * POSE_FLOATS + j], 5);

@@ -1,5 +1,6 @@
 // The play mode's frame source: an input source (the XR session or a database clip) solved live.
-//   input → exaggeration and seated mapping (engine/exaggerate.ts, engine/seated.ts): both avatars get
+//   input → rounded to float32, InputFilter (tracking noise off the head and wrists)
+//         → exaggeration and seated mapping (engine/exaggerate.ts, engine/seated.ts): both avatars get
 //           the same transformed frame, and the stream records it
 //         → EngineClient.post() (the Worker; never waited for, latest pose wins)
 //         → IkSolver.solve() on this thread, this frame (the white avatar)
@@ -12,6 +13,7 @@ import { ArmResolver } from '../../engine/arm-resolve.ts';
 import { Exaggeration } from '../../engine/exaggerate.ts';
 import { SeatedMapping } from '../../engine/seated.ts';
 import { EnergyMeter } from '../../engine/energy.ts';
+import { InputFilter } from '../../engine/input-filter.ts';
 import { frameIsFinite } from '../xr-input.ts';
 import type { Settings } from '../settings.ts';
 import type { FrameContext, FrameSource, InputSource, LiveState } from '../core/types.ts';
@@ -31,6 +33,8 @@ export class LiveSource implements FrameSource {
   /** The user's own hand energy (before exaggeration), for the automatic tired / happy styles. */
   readonly energy = new EnergyMeter();
   readonly arms = new ArmResolver();
+  /** Tracking noise off the head and wrists before anything sees them (the evaluation runs the same). */
+  readonly filter = new InputFilter();
   /** This frame's input (the engine's input frame). */
   readonly inputFrame = createInputFrame();
   private lastPoseSeq = -1;
@@ -42,13 +46,14 @@ export class LiveSource implements FrameSource {
   ) { this.input = input; }
 
   /** Forget the temporal state of both solvers and the re-solve (a new session, a new clip). */
-  reset(): void { this.ik.reset(); this.engine.reset(); this.arms.reset(); this.seated.reset(); this.energy.reset(); }
+  reset(): void { this.ik.reset(); this.engine.reset(); this.arms.reset(); this.seated.reset(); this.energy.reset(); this.filter.reset(); }
 
   next(ctx: FrameContext, out: StreamFrame): boolean {
     const input = this.inputFrame;
     if (!this.input.read(ctx, input)) return false;
     if (!frameIsFinite(input)) { this.state.nonFinitePoses++; return false; }
     roundInputToStreamPrecision(input);
+    this.filter.apply(input);
     this.onInput?.(input);
     this.energy.push(input);
     const engine = this.engine;
