@@ -228,6 +228,14 @@ export function markdown(r: EvalResult, dbs: readonly EvalDatabase[], command: s
   return L.join('\n');
 }
 
+/** Short joint labels for the per-joint chart (the VRM bone names are too long to sit under a bar). */
+const JOINT_LABELS: Record<string, string> = {
+  leftShoulder: 'L clavicle', leftUpperArm: 'L shoulder', leftLowerArm: 'L elbow', leftHand: 'L wrist',
+  rightShoulder: 'R clavicle', rightUpperArm: 'R shoulder', rightLowerArm: 'R elbow', rightHand: 'R wrist',
+  leftUpperLeg: 'L hip', leftLowerLeg: 'L knee', leftFoot: 'L ankle', leftToes: 'L toes',
+  rightUpperLeg: 'R hip', rightLowerLeg: 'R knee', rightFoot: 'R ankle', rightToes: 'R toes',
+};
+
 export function charts(r: EvalResult): Record<string, string> {
   const conds = CONDITIONS.filter((c) => r.conditions[c]);
   const out: Record<string, string> = {};
@@ -257,7 +265,7 @@ export function charts(r: EvalResult): Record<string, string> {
       title: `C) Error per joint — ${p}`,
       subtitle: `${sub}; distinct joints (head and wrists are input / pulled)`,
       yLabel: 'mean joint error (cm)',
-      groups: joints.map((j) => JOINT_NAMES[j]),
+      groups: joints.map((j) => JOINT_LABELS[JOINT_NAMES[j]] ?? JOINT_NAMES[j]),
       series: pj.map((c) => ({ name: CONDITION_LABELS[c], colour: CONDITION_COLOURS[c], values: joints.map((j) => get(r, c, p)?.untuned.perJointCm[j] ?? null) })),
       decimals: 0,
       width: 1100,
