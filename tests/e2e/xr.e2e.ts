@@ -85,7 +85,9 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     console.log(`punch: max wrist error CoolMoves ${(maxCm * 100).toFixed(2)} cm (Worker pose before the re-solve: ` +
       `mean ${(sumRaw / steps * 100).toFixed(1)}, max ${(maxRaw * 100).toFixed(1)} cm), IK ${(maxIk * 100).toFixed(2)} cm, ` +
       `target vs independent ${(maxTarget * 1000).toFixed(3)} mm; leg joint ranges (cm) ${range.map((r) => (r * 100).toFixed(1)).join(' ')}`);
-    expect(maxTarget).toBeLessThan(0.001);
+    // The app's input filter (src/engine/input-filter.ts) keeps the target a few mm behind a controller that
+    // jumps every two frames; the conversion alone is checked to the micrometre in app-units.e2e.ts.
+    expect(maxTarget).toBeLessThan(0.005);
     expect(maxCm).toBeLessThan(0.05);
     expect(maxIk).toBeLessThan(0.05);
     expect(Math.max(...range)).toBeGreaterThan(0.02); // the CoolMoves legs are not frozen
