@@ -1,7 +1,7 @@
 // The evaluation's outputs: the JSON of every number, a markdown summary and the Figure-4-style charts.
 //
 // Tables are built from column lists (COLUMNS below), so a new metric is one entry, not a new table.
-import { mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { barChartSvg, CONDITION_COLOURS, CONDITION_LABELS } from './charts.ts';
 import { roundMetrics, type Metrics } from './metrics.ts';
@@ -282,7 +282,16 @@ export function resultJsonText(r: EvalResult, dbs: readonly EvalDatabase[], comm
 /** Writes README.md, results.json and the SVGs into `dir` (and the JSON to `jsonPath` too, if given). */
 export function writeOutputs(r: EvalResult, dbs: readonly EvalDatabase[], dir: string, command: string, jsonPath?: string): string[] {
   mkdirSync(dir, { recursive: true });
-  const json = resultJsonText(r, dbs, command);
+  // Sections other modes wrote into the same results.json (`--detect`'s "detection" and "fallback") stay.
+  const own = resultJson(r, dbs, command);
+  const prev = join(dir, 'results.json');
+  if (existsSync(prev)) {
+    try {
+      const old = JSON.parse(readFileSync(prev, 'utf8')) as Record<string, unknown>;
+      for (const [k, v] of Object.entries(old)) if (!(k in own)) own[k] = v;
+    } catch { /* an unreadable old file is replaced */ }
+  }
+  const json = JSON.stringify(own, (_k, v) => (v === Infinity ? 'Infinity' : v), 1) + '\n';
   const files: string[] = [];
   const put = (name: string, text: string) => { const p = join(dir, name); writeFileSync(p, text); files.push(p); };
   put('README.md', markdown(r, dbs, command));
