@@ -5,6 +5,7 @@
 //
 // Cost: the sum of the activity engines' frames (each its own search, blend and finish) plus the detector's
 // second look at their k matches; nothing is allocated per frame.
+import type { Accentuator } from './accentuate.ts';
 import type { BodyCalibration, PoseSolver } from './types.ts';
 import { IN_TIME } from './types.ts';
 import { POSE_FLOATS } from './skeleton.ts';
@@ -61,6 +62,8 @@ export class AutoSolver implements PoseSolver {
   /** The chosen engine's last match weight. */
   get matchWeight(): number { return this.activities[this.chosen].session.matchWeight; }
   get matchSpeed(): number { return this.activities[this.chosen].session.accentuator.matchSpeed; }
+  /** The chosen engine's accentuator (its foot lock's state is what the overlay shows). */
+  get accentuator(): Accentuator { return this.activities[this.chosen].session.accentuator; }
 
   solve(input: Float64Array, out: Float32Array): void {
     for (let i = 0; i < this.activities.length; i++) this.activities[i].session.solve(input, this.poses[i]);

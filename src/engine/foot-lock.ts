@@ -50,6 +50,13 @@ export interface FootLockParams {
    * the gap closed per second), so an error the foot landed with does not stay until the release distance.
    */
   footLockPull: number;
+  /** A foot locks only while it moves slower than this horizontally (m/s). */
+  footLockSpeed: number;
+  /**
+   * A locking foot decelerates onto its lock point over at most this distance (m): over the blend time when it
+   * is slow, faster when it is fast (the lock-in takes 3 × footLockTravel / speed then).
+   */
+  footLockTravel: number;
   /** Release both feet while the head moves faster than this horizontally (m/s)… */
   footReleaseSpeed: number;
   /** …or turns faster than this about the vertical (rad/s). */
@@ -57,8 +64,8 @@ export interface FootLockParams {
 }
 
 export const DEFAULT_FOOT_LOCK: FootLockParams = {
-  footLock: true, footLeash: true, footContactToes: false, footLockOn: 0.6, footLockOff: 0.4, footReleaseDistance: 0.1, footBlendSeconds: 0.2,
-  footMaxHipDrop: 0.03, footLockPull: 0.5, footReleaseSpeed: 5, footReleaseTurn: 3,
+  footLock: true, footLeash: false, footContactToes: false, footLockOn: 0.6, footLockOff: 0.4, footReleaseDistance: 0.1, footBlendSeconds: 0.2,
+  footMaxHipDrop: 0.03, footLockSpeed: 3, footLockTravel: 0.015, footLockPull: 0, footReleaseSpeed: 5, footReleaseTurn: 3,
 };
 
 /** Inputs the caller fills before apply(): time step (s), the head's horizontal speed (m/s), its yaw (rad), the
@@ -68,8 +75,8 @@ export const FL_DT = 0, FL_HEAD_SPEED = 1, FL_YAW = 2, FL_STEP_WEIGHT = 3, FL_WE
 export const FL_MIX = 6;
 
 // Per-foot state, STRIDE floats.
-const LX = 0, X0 = 3, V0 = 6, T = 9, BLEND = 10, OUT = 11, PF = 14, HAS = 17, TOE = 18, HELD = 21, CW = 24, DES = 25;
-const STRIDE = 28;
+const LX = 0, X0 = 3, V0 = 6, T = 9, BLEND = 10, OUT = 11, PF = 14, HAS = 17, TOE = 18, HELD = 21, CW = 24, DES = 25, DUR = 28;
+const STRIDE = 29;
 /** Velocities fed to the inertializer are clamped to this (m/s): a glitch must not fling a foot. */
 const MAX_SPEED = 2;
 
@@ -150,7 +157,7 @@ export class FootLock {
     let vpx = 0, vpy = 0, vpz = 0;
     if (has) { vpx = (px - s[b + PF]) / dt; vpy = (py - s[b + PF + 1]) / dt; vpz = (pz - s[b + PF + 2]) / dt; }
     s[b + T] += dt;
-    this.offset(foot, T_);
+    this.offset(foot);
     const locked = this.locked[foot] === 1;
     // A lock holds the foot's horizontal position; its height follows the pose's (feet still lift and roll).
     const ox = (locked ? s[b + LX] : px) + this.f[F_OX], oy = py + this.f[F_OY], oz = (locked ? s[b + LX + 2] : pz) + this.f[F_OZ];
@@ -158,15 +165,18 @@ export class FootLock {
     if (has) { vx = (ox - s[b + OUT]) / dt; vy = (oy - s[b + OUT + 1]) / dt; vz = (oz - s[b + OUT + 2]) / dt; }
     const free = !p.footLock || this.f[F_FAST] === 1;
     // Not while the pose is still gliding in from the IK fallback (at start-up): it would lock a foot in passing.
-    const settled = this.io[FL_MIX] > 0.95;
+    const settled = this.io[FL_MIX] > 0.95 && vx * vx + vz * vz < p.footLockSpeed * p.footLockSpeed;
     if (!locked && this.contact[foot] === 1 && !free && has && settled) {
       // Lock where the foot comes to rest: with x0 = −v·T/3 and v0 = v the Hermite offset is v·T·(s − 1)³/3,
       // a monotone deceleration onto the point. Horizontal only: the foot keeps its height.
       let hx = vx, hz = vz;
       const hv = Math.sqrt(hx * hx + hz * hz);
       if (hv > MAX_SPEED) { hx *= MAX_SPEED / hv; hz *= MAX_SPEED / hv; }
-      s[b + LX] = ox + hx * T_ / 3; s[b + LX + 1] = oy; s[b + LX + 2] = oz + hz * T_ / 3;
-      s[b + X0] = -hx * T_ / 3; s[b + X0 + 1] = oy - py; s[b + X0 + 2] = -hz * T_ / 3;
+      // The lock-in lasts the blend time, or less where that would carry the foot further than footLockTravel.
+      const dur = hv * T_ > 3 * p.footLockTravel ? Math.max((3 * p.footLockTravel) / hv, 1e-3) : T_;
+      s[b + DUR] = dur;
+      s[b + LX] = ox + hx * dur / 3; s[b + LX + 1] = oy; s[b + LX + 2] = oz + hz * dur / 3;
+      s[b + X0] = -hx * dur / 3; s[b + X0 + 1] = oy - py; s[b + X0 + 2] = -hz * dur / 3;
       s[b + V0] = hx; s[b + V0 + 1] = 0; s[b + V0 + 2] = hz;
       s[b + T] = 0; s[b + BLEND] = 1;
       // The toes keep the direction they had as the foot landed.
@@ -192,8 +202,8 @@ export class FootLock {
         this.release(foot, p);
       }
     }
-    this.offset(foot, T_);
-    if (s[b + BLEND] === 1 && s[b + T] >= T_ - 1e-9) s[b + BLEND] = 0; // (n frames of dt can sum to T − ε)
+    this.offset(foot);
+    if (s[b + BLEND] === 1 && s[b + T] >= s[b + DUR] - 1e-9) s[b + BLEND] = 0; // (n frames of dt can sum to T − ε)
     this.blending[foot] = s[b + BLEND];
     const lk = this.locked[foot] === 1;
     s[b + DES] = (lk ? s[b + LX] : px) + this.f[F_OX];
@@ -219,15 +229,16 @@ export class FootLock {
     if (v > vmax) { const k = vmax / v; vx *= k; vy *= k; vz *= k; }
     s[b + X0] = x; s[b + X0 + 1] = y; s[b + X0 + 2] = z;
     s[b + V0] = vx; s[b + V0 + 1] = vy; s[b + V0 + 2] = vz;
-    s[b + T] = 0; s[b + BLEND] = 1;
+    s[b + T] = 0; s[b + BLEND] = 1; s[b + DUR] = T_;
     this.locked[foot] = 0;
     this.releases++;
   }
 
   /** The foot's current inertialization offset into F_OX…F_OZ and its weight into F_H00. */
-  private offset(foot: number, T_: number): void {
+  private offset(foot: number): void {
     const s = this.s, b = foot * STRIDE, f = this.f;
     if (s[b + BLEND] !== 1) { f[F_OX] = 0; f[F_OY] = 0; f[F_OZ] = 0; f[F_H00] = 0; return; }
+    const T_ = s[b + DUR] > 0 ? s[b + DUR] : 1e-3;
     const u = Math.min(1, s[b + T] / T_);
     const h00 = 2 * u * u * u - 3 * u * u + 1, h10 = (u * u * u - 2 * u * u + u) * T_;
     f[F_OX] = h00 * s[b + X0] + h10 * s[b + V0];
@@ -283,7 +294,7 @@ export class FootLock {
     const toeLen = lengths[leg[3]];
     let tx = pvx, ty = pvy, tz = pvz;
     if (active) {
-      this.offset(foot, Math.max(p.footBlendSeconds, 1e-3));
+      this.offset(foot);
       const hw = this.locked[foot] === 1 ? 1 : this.f[F_H00];
       tx = pvx + hw * (s[b + HELD] - pvx); ty = pvy + hw * (s[b + HELD + 1] - pvy); tz = pvz + hw * (s[b + HELD + 2] - pvz);
       const l = Math.sqrt(tx * tx + ty * ty + tz * tz);
@@ -313,6 +324,21 @@ export class FootLock {
     g[6] = lengths[leg[1]]; g[7] = lengths[leg[2]];
     twoBone(pose, leg[0], leg[1], leg[2], g, 0);
   }
+}
+
+/** Bits of footStateBits(): per foot its contact flag, lock, and a blend in progress. */
+export const FOOT_CONTACT_L = 1, FOOT_LOCKED_L = 2, FOOT_BLEND_L = 4, FOOT_CONTACT_R = 8, FOOT_LOCKED_R = 16, FOOT_BLEND_R = 32;
+
+/** Both feet's state in one small integer (a number crosses the Worker boundary and the shared pose record). */
+export function footStateBits(fl: FootLock): number {
+  return (fl.contact[0] ? FOOT_CONTACT_L : 0) | (fl.locked[0] ? FOOT_LOCKED_L : 0) | (fl.blending[0] ? FOOT_BLEND_L : 0)
+    | (fl.contact[1] ? FOOT_CONTACT_R : 0) | (fl.locked[1] ? FOOT_LOCKED_R : 0) | (fl.blending[1] ? FOOT_BLEND_R : 0);
+}
+
+/** "L locked · R free" and the like, for the debug overlay. */
+export function describeFeet(bits: number): string {
+  const one = (c: number, l: number, b: number) => (bits & l ? 'locked' : bits & b ? 'blending' : bits & c ? 'contact' : 'free');
+  return `L ${one(FOOT_CONTACT_L, FOOT_LOCKED_L, FOOT_BLEND_L)} · R ${one(FOOT_CONTACT_R, FOOT_LOCKED_R, FOOT_BLEND_R)}`;
 }
 
 // Slots of FootLock.f.

@@ -14,7 +14,7 @@ import { canShareMemory } from './isolation.ts';
 import type { Seqlock } from './seqlock.ts';
 import {
   createChannels, hasWaitAsync, INPUT_RECORD, IN_FRAME, IN_SENT_AT, IN_SEQ, POSE_RECORD,
-  P_ACTIVITY, P_DONE_AT, P_ENGINE_MS, P_HAS_POSE, P_INPUT_TIME, P_MATCH, P_POSE, P_SENT_AT, P_SEQ, P_SPEED,
+  P_ACTIVITY, P_DONE_AT, P_ENGINE_MS, P_FEET, P_HAS_POSE, P_INPUT_TIME, P_MATCH, P_POSE, P_SENT_AT, P_SEQ, P_SPEED,
 } from './shared-exchange.ts';
 
 export type Exchange = 'shared' | 'message';
@@ -40,6 +40,8 @@ export interface LatestPose {
   matchSpeed: number;
   /** The activity Auto shows, null when one database is loaded. */
   activity: string | null;
+  /** Each foot's contact / lock / blend state (engine/foot-lock.ts footStateBits, describeFeet). */
+  feet: number;
   engineMs: number;
   /** From post() to the pose being readable on this thread (its message's arrival, or its shared write). */
   latencyMs: number;
@@ -257,10 +259,11 @@ export class EngineClient {
     this.oldestUnansweredAt = r[P_SEQ] >= this.lastPostedSeq ? 0 : this.lastReplyAt;
     if (r[P_HAS_POSE] !== 1) return;
     let l = this.latestPose;
-    if (!l) l = this.latestPose = { pose: new Float32Array(POSE_FLOATS), matchWeight: 0, matchSpeed: 0, activity: null, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
+    if (!l) l = this.latestPose = { pose: new Float32Array(POSE_FLOATS), matchWeight: 0, matchSpeed: 0, activity: null, feet: 0, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
     for (let i = 0; i < POSE_FLOATS; i++) l.pose[i] = r[P_POSE + i];
     l.matchWeight = r[P_MATCH]; l.engineMs = r[P_ENGINE_MS]; l.latencyMs = r[P_DONE_AT] - r[P_SENT_AT];
     l.matchSpeed = r[P_SPEED];
+    l.feet = r[P_FEET];
     const a = r[P_ACTIVITY];
     l.activity = a >= 0 && this.autoActivities ? this.autoActivities[a] ?? null : null;
     l.seq = r[P_SEQ]; l.inputTime = r[P_INPUT_TIME];
@@ -298,9 +301,9 @@ export class EngineClient {
         this.inputPool.push(m.input);
         if (m.pose.length === POSE_FLOATS) {
           if (this.latestPose) this.posePool.push(this.latestPose.pose);
-          else this.latestPose = { pose: m.pose, matchWeight: 0, matchSpeed: 0, activity: null, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
+          else this.latestPose = { pose: m.pose, matchWeight: 0, matchSpeed: 0, activity: null, feet: 0, engineMs: 0, latencyMs: 0, seq: 0, inputTime: NaN };
           const l = this.latestPose;
-          l.pose = m.pose; l.matchWeight = m.matchWeight; l.matchSpeed = m.matchSpeed; l.activity = m.activity; l.engineMs = m.engineMs;
+          l.pose = m.pose; l.matchWeight = m.matchWeight; l.matchSpeed = m.matchSpeed; l.activity = m.activity; l.feet = m.feet; l.engineMs = m.engineMs;
           l.latencyMs = now - m.sentAt; l.seq = m.seq; l.inputTime = m.input[IN_TIME];
         }
         if (this.hasWaiting && this.status.state === 'ready') { this.hasWaiting = false; this.dispatch(this.waiting, now); }

@@ -11,7 +11,8 @@ import { InputHistory } from '../engine/input-history.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
 import { POSE_FLOATS } from '../engine/skeleton.ts';
 import { IN_TIME, type BodyCalibration } from '../engine/types.ts';
-import { P_ACTIVITY, P_ENGINE_MS, P_HAS_POSE, P_INPUT_TIME, P_MATCH, P_POSE, P_SPEED, serveShared } from './shared-exchange.ts';
+import { P_ACTIVITY, P_ENGINE_MS, P_FEET, P_HAS_POSE, P_INPUT_TIME, P_MATCH, P_POSE, P_SPEED, serveShared } from './shared-exchange.ts';
+import { footStateBits } from '../engine/foot-lock.ts';
 
 const scope = self as unknown as { postMessage(m: FromWorker, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<ToWorker>) => void) | null };
 
@@ -35,12 +36,13 @@ const sharedPose = new Float32Array(POSE_FLOATS);
 function solveShared(input: Float64Array, out: Float64Array): void {
   out[P_INPUT_TIME] = input[IN_TIME];
   history.push(input);
-  if (!source) { out[P_HAS_POSE] = 0; out[P_MATCH] = 0; out[P_ENGINE_MS] = 0; out[P_SPEED] = 0; out[P_ACTIVITY] = -1; return; }
+  if (!source) { out[P_HAS_POSE] = 0; out[P_MATCH] = 0; out[P_ENGINE_MS] = 0; out[P_SPEED] = 0; out[P_ACTIVITY] = -1; out[P_FEET] = 0; return; }
   const t0 = performance.now();
   solveFrame(input, sharedPose);
   out[P_ENGINE_MS] = performance.now() - t0;
   out[P_MATCH] = source.solver.matchWeight;
   out[P_SPEED] = matchSpeed();
+  out[P_FEET] = feet();
   out[P_ACTIVITY] = source.auto ? source.auto.chosen : -1;
   out[P_HAS_POSE] = 1;
   out.set(sharedPose, P_POSE);
@@ -55,6 +57,12 @@ function solveFrame(input: Float64Array, pose: Float32Array): void {
 function matchSpeed(): number {
   const s = source!;
   return s.auto ? s.auto.matchSpeed : s.engine!.accentuator.matchSpeed;
+}
+
+/** The shown engine's foot-lock state (footStateBits). */
+function feet(): number {
+  const s = source!;
+  return footStateBits((s.auto ? s.auto.accentuator : s.engine!.accentuator).footLock);
 }
 
 function post(m: FromWorker, transfer: Transferable[] = []): void { scope.postMessage(m, transfer); }
@@ -156,12 +164,12 @@ scope.onmessage = (e: MessageEvent<ToWorker>) => {
     case 'frame': {
       const pose = m.recycle && m.recycle.length === POSE_FLOATS ? m.recycle : new Float32Array(POSE_FLOATS);
       history.push(m.input);
-      if (!source) { post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose: new Float32Array(0), input: m.input, matchWeight: 0, matchSpeed: 0, activity: null, engineMs: 0 }, [m.input.buffer]); return; }
+      if (!source) { post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose: new Float32Array(0), input: m.input, matchWeight: 0, matchSpeed: 0, activity: null, feet: 0, engineMs: 0 }, [m.input.buffer]); return; }
       const t0 = performance.now();
       solveFrame(m.input, pose);
       const engineMs = performance.now() - t0;
       const auto = source.auto;
-      post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose, input: m.input, matchWeight: source.solver.matchWeight, matchSpeed: matchSpeed(), activity: auto ? auto.chosenName : null, engineMs }, [pose.buffer, m.input.buffer]);
+      post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose, input: m.input, matchWeight: source.solver.matchWeight, matchSpeed: matchSpeed(), activity: auto ? auto.chosenName : null, feet: feet(), engineMs }, [pose.buffer, m.input.buffer]);
       break;
     }
   }

@@ -33,7 +33,8 @@ export type FromWorker =
   | { type: 'loaded'; id: number; name: string; windows: number; loadMs: number; buildMs: number; backend: string; activities?: string[] }
   /**
    * `pose` holds POSE_FLOATS joint positions; `input` is the frame's buffer, handed back for reuse;
-   * `matchSpeed` the matches' travel speed (m/s, seated running); `activity` the one Auto shows (else null).
+   * `matchSpeed` the matches' travel speed (m/s, seated running); `activity` the one Auto shows (else null);
+   * `feet` the foot lock's state (engine/foot-lock.ts footStateBits).
    */
-  | { type: 'pose'; seq: number; sentAt: number; pose: Float32Array; input: Float64Array; matchWeight: number; matchSpeed: number; activity: string | null; engineMs: number }
+  | { type: 'pose'; seq: number; sentAt: number; pose: Float32Array; input: Float64Array; matchWeight: number; matchSpeed: number; activity: string | null; feet: number; engineMs: number }
   | { type: 'error'; id: number | null; code: string; message: string };

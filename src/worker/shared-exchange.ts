@@ -14,9 +14,10 @@ export const INPUT_RECORD = IN_FRAME + INPUT_FLOATS;
 /**
  * Pose record: the answered frame's seq and post time, the input's IN_TIME, the match weight, the engine's
  * time, when the pose was written (page clock), whether a pose is held (0 before a database is loaded),
- * the matches' travel speed (m/s), the index of the activity Auto shows (−1: one database), then the pose.
+ * the matches' travel speed (m/s), the index of the activity Auto shows (−1: one database), the feet's lock
+ * state (engine/foot-lock.ts footStateBits), then the pose.
  */
-export const P_SEQ = 0, P_SENT_AT = 1, P_INPUT_TIME = 2, P_MATCH = 3, P_ENGINE_MS = 4, P_DONE_AT = 5, P_HAS_POSE = 6, P_SPEED = 7, P_ACTIVITY = 8, P_POSE = 9;
+export const P_SEQ = 0, P_SENT_AT = 1, P_INPUT_TIME = 2, P_MATCH = 3, P_ENGINE_MS = 4, P_DONE_AT = 5, P_HAS_POSE = 6, P_SPEED = 7, P_ACTIVITY = 8, P_FEET = 9, P_POSE = 10;
 export const POSE_RECORD = P_POSE + POSE_FLOATS;
 
 export interface SharedChannels { input: SharedArrayBuffer; pose: SharedArrayBuffer; pageTimeOrigin: number }

@@ -26,6 +26,8 @@ import type { Core } from '../core/core.ts';
 import type { FrameContext, FrameSink, Mode } from '../core/types.ts';
 import type { PanelRow, StatusLine } from '../panel.ts';
 import type { EmulatorDriver } from '../emulate.ts';
+import { applyFootControl, footParams, footRow } from '../foot-controls.ts';
+import { describeFeet } from '../../engine/foot-lock.ts';
 import * as THREE from 'three';
 
 export interface PlayOptions {
@@ -90,6 +92,8 @@ export class PlayMode implements Mode {
     this.sinks = [core.avatars, core.room, this.ladder, this.stream];
     this.engine.on('status', (s) => this.onEngineStatus(s));
     this.engine.on('error', (s) => this.onEngineError(s));
+    this.panelRows.push(footRow(this.settings));
+    this.controls.set('foot:', (id) => { applyFootControl(id, this.settings); this.applySettings(); });
     this.applyBody();
     this.applySettings();
   }
@@ -388,10 +392,12 @@ export class PlayMode implements Mode {
     for (const b of stage.bags) b.visible = boxing;
     this.syncLadder();
     // On the spot the user's head does not travel as the matched clips do: predict the legs in the body.
-    this.engine.setParams({ strength: s.strength, crossfadeSeconds: s.crossfade, smoothLegsInWorld: !(s.seated && s.seatedTravel === 'spot') });
+    this.engine.setParams({ strength: s.strength, crossfadeSeconds: s.crossfade, ...footParams(s), smoothLegsInWorld: !(s.seated && s.seatedTravel === 'spot') });
     this.live.exaggeration.set(s.exaggeration, s.height);
     this.live.seated.set({ enabled: s.seated, seatedHeadY: s.seatedHeadY, height: s.height, travel: s.seatedTravel });
     this.live.energy.setHeight(s.height);
+    const feet = this.panelRows.findIndex((r) => r.label === 'Feet');
+    if (feet >= 0) this.panelRows[feet] = footRow(s);
     if (dom.debug) dom.debug.hidden = !s.debug || state.mode === 'xr';
     stage.debugLabel.mesh.visible = s.debug;
     if (!s.debug) stage.debugLabel.set('');
@@ -496,6 +502,7 @@ export class PlayMode implements Mode {
     const lines = [
       head,
       l ? `engine ${l.engineMs.toFixed(2)} ms · worker latency ${l.latencyMs.toFixed(1)} ms · match ${l.matchWeight.toFixed(2)}` : 'engine: no pose yet',
+      l ? `feet ${describeFeet(l.feet)}${this.settings.footLock ? '' : ' (lock off)'}` : 'feet —',
       `db ${e.status.database ?? '—'} (${e.status.state}${e.status.backend ? `, ${e.status.backend}` : ''}) · re-solve ${this.live.arms.framesBehind} fr behind`,
     ];
     const text = lines.join('\n');
@@ -512,7 +519,7 @@ export class PlayMode implements Mode {
       settings: { ...this.settings },
       engine: { ...s, error: s.error ? { ...s.error } : undefined },
       database: s.database ?? null,
-      latest: l ? { matchWeight: l.matchWeight, matchSpeed: l.matchSpeed, activity: l.activity, engineMs: l.engineMs, latencyMs: l.latencyMs, seq: l.seq } : null,
+      latest: l ? { matchWeight: l.matchWeight, matchSpeed: l.matchSpeed, activity: l.activity, engineMs: l.engineMs, latencyMs: l.latencyMs, seq: l.seq, feet: l.feet } : null,
       seated: { lift: this.live.seated.lift, travelled: this.live.seated.travelled },
       energy: this.live.energy.energy,
       /** The Worker's latest pose as it arrived, before the arm re-solve. */
