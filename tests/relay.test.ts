@@ -240,3 +240,28 @@ describe('relay: hostile input', () => {
     expect(sender.control.find((m) => m.type === 'pong')).toEqual({ type: 'pong', t: 42, server: 123456.5 });
   });
 });
+
+describe('the study console back channel', () => {
+  it('forwards a spectator\'s console object to its room\'s sender only; a sender\'s or a malformed one is dropped and counted', async () => {
+    const { relay, url } = await start();
+    const a = await room(url), b = await room(url);
+    const spec = await connect(`${url}?role=spectator&room=${a.code}`);
+    await until(() => !!welcome(spec));
+    spec.ws.send(JSON.stringify({ type: 'console', body: { kind: 'ack', ids: ['P1:s:0'] } }));
+    await until(() => a.sender.control.some((m) => m.type === 'console'));
+    expect(a.sender.control.find((m) => m.type === 'console').body).toEqual({ kind: 'ack', ids: ['P1:s:0'] });
+    expect(relay.stats.consoleForwarded).toBe(1);
+    const malformedBefore = relay.stats.malformed;
+    spec.ws.send(JSON.stringify({ type: 'console', body: [1, 2] }));
+    spec.ws.send(JSON.stringify({ type: 'console', body: 'x' }));
+    a.sender.ws.send(JSON.stringify({ type: 'console', body: { kind: 'ack', ids: [] } })); // a sender has no one to talk back to
+    await until(() => relay.stats.malformed === malformedBefore + 3);
+    expect(b.sender.control.some((m) => m.type === 'console')).toBe(false);
+    expect(spec.control.some((m) => m.type === 'console')).toBe(false);
+    // Over maxControlBytes: dropped as oversized.
+    const over = relay.stats.oversized;
+    spec.ws.send(JSON.stringify({ type: 'console', body: { note: 'x'.repeat(2000) } }));
+    await until(() => relay.stats.oversized === over + 1);
+    expect(relay.stats.consoleForwarded).toBe(1);
+  });
+});

@@ -7,11 +7,13 @@
 //   ?db=NAME      start with that database (default: boxing)
 //   ?fps=N        ask the headset for N Hz when it offers it (default: 90, the databases' rate)
 //   ?aa=0         no antialiasing (software-rendered test browsers)
+//   ?console=CODE the experimenter's study console for that relay room (docs/study.md)
 //   ?study=1      study mode (docs/study.md): &config=URL (else the one made active on study.html), &participant=N
 import { Core } from './core/core.ts';
 import { PlayMode } from './modes/play.ts';
 import { SpectateMode } from './modes/spectate.ts';
 import { StudyMode } from './modes/study.ts';
+import { ConsoleMode } from './modes/console.ts';
 import type { EmulatorDriver } from './emulate.ts';
 import { normaliseCode } from '../relay/protocol.ts';
 
@@ -22,7 +24,8 @@ const $ = <T extends HTMLElement>(id: string): T | null => document.getElementBy
 async function main(): Promise<void> {
   let emulator: EmulatorDriver | null = null;
   const spectatorParam = params.get('spectator');
-  const spectatorCode = normaliseCode(spectatorParam);
+  const consoleCode = normaliseCode(params.get('console'));
+  const spectatorCode = normaliseCode(spectatorParam) ?? consoleCode;
   const spectator = flag('spectator') || !!spectatorCode;
   if (flag('emulate') && !spectator) {
     const { installEmulator, EmulatorDriver, EMULATOR_HELP } = await import('./emulate.ts');
@@ -41,7 +44,8 @@ async function main(): Promise<void> {
   const study = play && flag('study')
     ? new StudyMode(core, play, { configUrl: params.get('config'), participant: participant === null ? null : Number(participant) })
     : null;
-  const mode = study ?? play ?? new SpectateMode(core, spectatorCode);
+  const consoleMode = consoleCode ? new ConsoleMode(core, consoleCode) : null;
+  const mode = study ?? play ?? consoleMode ?? new SpectateMode(core, spectatorCode);
   // Test hooks: the live state object and read-only views, plus the two recovery hooks.
   (window as unknown as { __coolmoves: unknown }).__coolmoves = {
     state: core.state,
@@ -52,6 +56,9 @@ async function main(): Promise<void> {
     crashWorker: () => play?.crashWorker(),
     killWorker: () => play?.killWorker(),
     study: () => study?.describe().study ?? null,
+    studyDataFile: () => study?.dataFile() ?? null,
+    console: () => consoleMode?.describe().console ?? null,
+    consoleDataFile: () => consoleMode?.dataFile() ?? null,
     determinismProbe: (url: string, clip: number, frames: number) => import('./determinism-probe.ts').then((m) => m.determinismProbe(url, clip, frames)),
   };
   await core.run(mode);

@@ -44,6 +44,8 @@ export abstract class RelayConnection {
   /** Connections opened after the first. */
   reconnects = 0;
   onChange: (() => void) | null = null;
+  /** A spectator's console message, forwarded by the relay (senders only). */
+  onConsole: ((body: Record<string, unknown>) => void) | null = null;
   protected ws: WebSocket | null = null;
   private attempt = 0;
   private opened = 0;
@@ -133,6 +135,7 @@ export abstract class RelayConnection {
     if (m.type === 'welcome') { this.error = null; this.room = m.room; this.spectators = m.spectators; this.live = m.live; this.welcome(m); }
     else if (m.type === 'peers') { this.spectators = m.spectators; this.live = m.live; }
     else if (m.type === 'error') this.error = m.code;
+    else if (m.type === 'console') { if (m.body && typeof m.body === 'object') this.onConsole?.(m.body); return; }
     this.onChange?.();
   }
 }
@@ -188,4 +191,11 @@ export class RelaySpectator extends RelayConnection {
   }
   protected url(): string { return relayUrl({ role: 'spectator', room: this.room }); }
   protected binary(bytes: Uint8Array): void { this.receive(bytes, performance.now()); }
+
+  /** A small JSON object for the room's sender (the study console); false when the socket is not open. */
+  sendConsole(body: Record<string, unknown>): boolean {
+    if (this.state !== 'open' || this.ws?.readyState !== WebSocket.OPEN) return false;
+    this.ws.send(JSON.stringify({ type: 'console', body }));
+    return true;
+  }
 }

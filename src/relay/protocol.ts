@@ -47,7 +47,12 @@ export type RelayToClient =
   | { type: 'welcome'; role: 'sender' | 'spectator'; room: string; token?: string; live: boolean; spectators: number }
   | { type: 'peers'; spectators: number; live: boolean }
   | { type: 'pong'; t: number; server: number }
-  | { type: 'error'; code: string; message: string };
+  | { type: 'error'; code: string; message: string }
+  /** A spectator's message for the sender (the study console's acknowledgements and commands), forwarded as it is. */
+  | { type: 'console'; body: Record<string, unknown> };
 
 /** Client → relay control messages. */
-export type ClientToRelay = { type: 'ping'; t: number };
+export type ClientToRelay =
+  | { type: 'ping'; t: number }
+  /** Spectator → the room's sender: a small JSON object (≤ maxControlBytes in all), rate-limited like records. */
+  | { type: 'console'; body: Record<string, unknown> };

@@ -78,6 +78,8 @@ export interface RelayStats {
   oversized: number;
   /** Records over the per-connection rate. */
   rateLimited: number;
+  /** Spectators' console messages forwarded to their room's sender. */
+  consoleForwarded: number;
   rejectedOrigin: number;
   /** Connections refused: no such room, room full, too many rooms/connections, bad request. */
   refused: number;
@@ -117,7 +119,7 @@ export class Relay {
   readonly limits: RelayLimits;
   readonly stats: RelayStats = {
     connections: 0, rooms: 0, recordsIn: 0, framesIn: 0, eventsIn: 0, delivered: 0, dropped: 0, malformed: 0,
-    oversized: 0, rateLimited: 0, rejectedOrigin: 0, refused: 0, roomsExpired: 0,
+    oversized: 0, rateLimited: 0, consoleForwarded: 0, rejectedOrigin: 0, refused: 0, roomsExpired: 0,
   };
   readonly clock: () => number;
   private readonly wss: WebSocketServer;
@@ -339,6 +341,14 @@ export class Relay {
     const msg = m as { type?: unknown; t?: unknown };
     if (msg?.type === 'ping' && typeof msg.t === 'number' && Number.isFinite(msg.t)) {
       this.send(c, { type: 'pong', t: msg.t, server: this.clock() });
+      return;
+    }
+    // The study console's back channel: a spectator's small JSON object to the room's sender.
+    const body = (m as { body?: unknown }).body;
+    if (msg?.type === 'console' && c.role === 'spectator' && c.room && body !== null && typeof body === 'object' && !Array.isArray(body)) {
+      if (!this.take(c)) { this.stats.rateLimited++; return; }
+      this.stats.consoleForwarded++;
+      if (c.room.sender) this.send(c.room.sender, { type: 'console', body: body as Record<string, unknown> });
       return;
     }
     this.stats.malformed++;

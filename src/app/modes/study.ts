@@ -9,15 +9,17 @@
 // connected.
 import * as THREE from 'three';
 import { J } from '../../engine/skeleton.ts';
-import { StudyRunner, type StudyEventMirror } from '../../study/runner.ts';
+import { StudyRunner } from '../../study/runner.ts';
 import { configHash, participantId, type StudyConfig } from '../../study/config.ts';
 import { EMBODIMENT_ITEMS, PREFERENCE_QUESTIONS } from '../../study/questionnaire.ts';
 import { itemsOf } from '../../study/log.ts';
+import { makeDataFile, type StudyDataFile } from '../../study/export.ts';
 import { AVATAR_COLORS } from '../avatar.ts';
 import { CanvasLabel } from '../label.ts';
 import { StudyBoard, type BoardView } from '../study/study-board.ts';
 import { IdbStudyStore } from '../study/idb-store.ts';
 import { fetchConfig, loadActiveConfig } from '../study/active-config.ts';
+import { ConsoleBridge } from '../study/console-bridge.ts';
 import type { Core } from '../core/core.ts';
 import type { FrameContext, FrameSink, Mode } from '../core/types.ts';
 import type { StatusLine } from '../panel.ts';
@@ -34,14 +36,14 @@ export interface StudyOptions {
   configUrl: string | null;
   /** ?participant=N (1-based as shown to the experimenter); null asks on the page. */
   participant: number | null;
-  /** The experimenter's console copy (relay), if any. */
-  mirror?: StudyEventMirror | null;
 }
 
 export class StudyMode implements Mode {
   readonly board = new StudyBoard();
   runner: StudyRunner | null = null;
   config: StudyConfig | null = null;
+  /** The experimenter's console through the relay (a copy of every event, acknowledged; their commands). */
+  bridge: ConsoleBridge | null = null;
   private readonly labels = { a: new CanvasLabel({ widthM: 0.3, heightM: 0.3, font: 220, mono: false, background: 'rgba(20,23,28,0.85)' }), b: new CanvasLabel({ widthM: 0.3, heightM: 0.3, font: 220, mono: false, background: 'rgba(20,23,28,0.85)' }) };
   private readonly layout = { cm: new THREE.Vector3(), ik: new THREE.Vector3() };
   /** Embodiment questionnaires show one item at a time: the one the participant is on. */
@@ -69,13 +71,18 @@ export class StudyMode implements Mode {
       const index = n - this.config.participants.first;
       const store = await IdbStudyStore.open();
       await store.rememberParticipant({ participant: participantId(this.config, index), participantIndex: index, config: this.config, appVersion: APP_VERSION, started: new Date().toISOString() });
+      const participant = participantId(this.config, index), config = this.config;
+      this.bridge = new ConsoleBridge((d) => this.core.emit('study', d as unknown as Record<string, unknown>), this.play.relay, store,
+        () => ({ kind: 'hello', participant, participantIndex: index, config, appVersion: APP_VERSION }));
+      await this.bridge.restore(participant);
       const t0 = performance.now();
       this.runner = await StudyRunner.open({
         config: this.config, participantIndex: index, store, appVersion: APP_VERSION,
         session: `${Date.now().toString(36)}${Math.random().toString(36).slice(2, 6)}`,
         clock: { wall: () => new Date().toISOString(), now: () => performance.now() - t0 },
-        mirror: this.opts.mirror ?? null,
+        mirror: this.bridge,
       });
+      this.bridge.runner = this.runner;
       this.runner.onChange(() => this.applyStep());
       this.applyStep();
     } catch (e) {
@@ -91,6 +98,7 @@ export class StudyMode implements Mode {
     this.play.afterFrame(ctx);
     const r = this.runner;
     if (!r) return;
+    this.bridge?.tick(ctx.now);
     // The timer: redraw the board only when the shown second changes (the panel redraws on demand).
     if (r.step.seconds > 0) {
       const s = Math.ceil(r.remaining());
@@ -128,8 +136,15 @@ export class StudyMode implements Mode {
         answers: Object.fromEntries([...r.state.answers].map(([k, m]) => [k, Object.fromEntries(m)])),
         interrupted: [...r.state.interrupted], labels: { a: this.labels.a.mesh.visible, b: this.labels.b.mesh.visible },
         configHash: this.config ? configHash(this.config) : null,
+        console: this.bridge ? { unacked: this.bridge.outbox.size, peakUnacked: this.bridge.peakUnacked, resent: this.bridge.resent, acked: this.bridge.acked, commands: this.bridge.commands, room: this.play.relay.room } : null,
       } : { error: this.error },
     };
+  }
+
+  /** This participant's data file from the headset's own IndexedDB copy (the console exports the same). */
+  async dataFile(): Promise<StudyDataFile | null> {
+    const r = this.runner;
+    return r ? makeDataFile(r.config, r.participantIndex, r.participant, APP_VERSION, await r.events()) : null;
   }
 
   // ---- the steps ----
