@@ -8,6 +8,7 @@
 //   ?fps=N        ask the headset for N Hz when it offers it (default: 90, the databases' rate)
 //   ?aa=0         no antialiasing (software-rendered test browsers)
 //   ?console=CODE the experimenter's study console for that relay room (docs/study.md)
+//   ?vrm=URL      load that VRM avatar (CORS needed for another origin; the last user VRM is kept in IndexedDB)
 //   ?study=1      study mode (docs/study.md): &config=URL (else the one made active on study.html), &participant=N
 import { Core } from './core/core.ts';
 import { PlayMode } from './modes/play.ts';
@@ -16,6 +17,7 @@ import { StudyMode } from './modes/study.ts';
 import { ConsoleMode } from './modes/console.ts';
 import type { EmulatorDriver } from './emulate.ts';
 import { normaliseCode } from '../relay/protocol.ts';
+import { BodyControls } from './bodies/body-controls.ts';
 
 const params = new URLSearchParams(location.search);
 const flag = (name: string): boolean => ['1', 'true', 'yes'].includes((params.get(name) ?? '').toLowerCase());
@@ -46,6 +48,10 @@ async function main(): Promise<void> {
     : null;
   const consoleMode = consoleCode ? new ConsoleMode(core, consoleCode) : null;
   const mode = study ?? play ?? consoleMode ?? new SpectateMode(core, spectatorCode);
+  // Bodies: the panel's Skeleton / Body / VRM row, the VRM picker, drag-and-drop and ?vrm=URL (play only).
+  const bodies = play ? new BodyControls(play, core.avatars, core.messages,
+    { credit: $('avatar-credit'), picker: $<HTMLInputElement>('vrm-file'), dropTarget: document.body }, () => core.renderMs) : null;
+  $('vrm-pick')?.toggleAttribute('hidden', !bodies);
   // Test hooks: the live state object and read-only views, plus the two recovery hooks.
   (window as unknown as { __coolmoves: unknown }).__coolmoves = {
     state: core.state,
@@ -59,8 +65,10 @@ async function main(): Promise<void> {
     studyDataFile: () => study?.dataFile() ?? null,
     console: () => consoleMode?.describe().console ?? null,
     consoleDataFile: () => consoleMode?.dataFile() ?? null,
+    body: () => bodies?.describe() ?? null,
     determinismProbe: (url: string, clip: number, frames: number) => import('./determinism-probe.ts').then((m) => m.determinismProbe(url, clip, frames)),
   };
+  void bodies?.start(params.get('vrm'));
   await core.run(mode);
 }
 

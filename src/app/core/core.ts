@@ -27,6 +27,8 @@ export class Core {
   };
   readonly messages: Messages;
   readonly avatars: AvatarsSink;
+  /** CPU time of stage.render() (culling, skeleton updates, draw submission; all of it with software GL), ms, smoothed. */
+  renderMs = 0;
   readonly room: RoomSink;
   /** The frame the source fills and the sinks read, reused every frame. */
   readonly frame = createStreamFrame();
@@ -90,7 +92,9 @@ export class Core {
     this.state.fps = this.rate.hz;
     this.stage.bagSwing.step(ctx.dt);
     this.stage.panel.refresh();
+    const r0 = performance.now();
     this.stage.render();
+    this.renderMs += (performance.now() - r0 - this.renderMs) * 0.05;
   }
 
   // ---- the mouse on the panel, the debug key ----

@@ -379,6 +379,7 @@ export class PlayMode implements Mode {
     const body = { height: this.settings.height, armSpan: this.settings.armSpan };
     this.ik.setBody(body);
     this.engine.setBody(body);
+    this.core.avatars.setHeight(body.height);
   }
 
   // ---- settings and the panel ----
