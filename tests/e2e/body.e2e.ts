@@ -140,6 +140,20 @@ describe('bodies on the desktop page', () => {
     await again.close();
   });
 
+  it('a .vrm dropped on the page loads', async () => {
+    await page.evaluate(async () => {
+      const bytes = await (await fetch('avatars/Godette_vrm_v4.vrm')).arrayBuffer();
+      const dt = new DataTransfer();
+      dt.items.add(new File([bytes], 'dropped.vrm', { type: 'model/gltf-binary' }));
+      document.body.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
+      document.body.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    });
+    await page.waitForFunction(() => (window as any).__coolmoves.body().current?.name === 'dropped.vrm', null, { timeout: 60_000 });
+    const b = await body(page);
+    expect(b.current.source).toBe('file');
+    expect(b.drawn).toBe('vrm');
+  });
+
   it('?vrm=URL loads from another origin when the server allows it (CORS), and says why when it does not', async () => {
     // A real second origin: a small HTTP server on another port, with and without CORS headers.
     const bytes = readFileSync(COOL_LOOPS);
