@@ -6,7 +6,7 @@ import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { readFileSync } from 'node:fs';
 import { defaultConfig } from '../../src/study/config.ts';
-import { enterVr, ErrorLog, frames, launch, openPage, pressPanelItem, setDevice, VIEWPORT, waitFor } from './helpers.ts';
+import { enterVr, ErrorLog, frames, launch, openPage, pressPanelItem, setDevice, shot, VIEWPORT, waitFor } from './helpers.ts';
 
 const CONFIG = { ...defaultConfig('agency'), name: 'e2e agency', activities: ['boxing', 'running'], familiariseSeconds: 0, blockSeconds: 5 };
 const ID: [number, number, number, number] = [0, 0, 0, 1];
@@ -35,10 +35,17 @@ async function openStudy(): Promise<Page> {
 async function runBlock(page: Page): Promise<void> {
   expect((await study(page)).kind).toBe('block');
   expect((await study(page)).canContinue).toBe(false);
-  await pressPanelItem(page, 'study:start');
+  await press(page, 'study:start', (s) => s.remaining < 5 || s.canContinue);
   await waitFor(page, () => (window as any).__coolmoves.study().canContinue === true, 20_000);
-  await pressPanelItem(page, 'study:continue');
+  await press(page, 'study:continue', (s) => s.kind !== 'block');
 }
+
+/** Presses a study button by ray + trigger and waits until the study shows its effect (events are written first, then shown). */
+async function press(page: Page, id: string, done: (s: any, arg?: string) => boolean, arg?: string): Promise<void> {
+  await pressPanelItem(page, id);
+  await page.waitForFunction(({ src, arg }) => new Function('s', 'arg', `return (${src})(s, arg)`)((window as any).__coolmoves.study(), arg), { src: done.toString(), arg }, { timeout: 20_000, polling: 100 });
+}
+const answered = (s: any, item?: string) => !!s.answers[s.step]?.[item!];
 
 describe('study mode in the headset', () => {
   let exported = '';
@@ -47,7 +54,7 @@ describe('study mode in the headset', () => {
     let s = await study(page);
     expect(s.participant).toBe('P2');
     expect(s.kind).toBe('instructions');
-    await pressPanelItem(page, 'study:continue');
+    await press(page, 'study:continue', (s) => s.kind === 'block');
     await runBlock(page);
     // Participant P2 (index 1) sees the avatars as the counterbalancing says; the snapshot shows them in
     // front of the participant with the A/B labels and one neutral colour.
@@ -55,8 +62,12 @@ describe('study mode in the headset', () => {
     expect(snap.study.kind).toBe('questionnaire');
     expect(snap.study.labels).toEqual({ a: true, b: true });
     expect(snap.poses.ikOffset[2]).toBeCloseTo(-1.8, 5);
-    await pressPanelItem(page, 'study:answer:captures:A');
-    await pressPanelItem(page, 'study:answer:represents:B');
+    // A picture of the questionnaire in the headset and of the two blinded avatars (docs/img).
+    await setDevice(page, { head: [0, 1.6, 0], headQ: [-0.087, 0, 0, 0.996] });
+    await frames(page, 3);
+    await shot(page, 'study-agency-headset');
+    await press(page, 'study:answer:captures:A', answered, 'captures');
+    await press(page, 'study:answer:represents:B', answered, 'represents');
     s = await study(page);
     expect(Object.keys(s.answers[s.step])).toEqual(['captures', 'represents']);
     const step = s.step;
@@ -68,12 +79,12 @@ describe('study mode in the headset', () => {
     expect(s.step).toBe(step);
     expect(s.answers[step]).toEqual({ captures: 'A', represents: 'B' });
     expect(s.canContinue).toBe(false);
-    await pressPanelItem(page, 'study:answer:upper:A');
-    await pressPanelItem(page, 'study:answer:lower:A');
-    await pressPanelItem(page, 'study:continue');
+    await press(page, 'study:answer:upper:A', answered, 'upper');
+    await press(page, 'study:answer:lower:A', answered, 'lower');
+    await press(page, 'study:continue', (s) => s.kind === 'block');
     await runBlock(page);
-    for (const q of ['captures', 'represents', 'upper', 'lower']) await pressPanelItem(page, `study:answer:${q}:B`);
-    await pressPanelItem(page, 'study:continue');
+    for (const q of ['captures', 'represents', 'upper', 'lower']) await press(page, `study:answer:${q}:B`, answered, q);
+    await press(page, 'study:continue', (s) => s.kind === 'done');
     expect((await study(page)).kind).toBe('done');
     await page.close();
 
