@@ -80,8 +80,11 @@ describe('mirror', () => {
     it('reads mirrored windows where META asks for them, and only there', () => {
       expect(load('running').meta.mirrorWindows).toBe(true);
       expect(load('running').windows).toBe(2 * load('running', true).windows);
-      expect(load('boxing').meta.mirrorWindows).toBe(false);
-      expect(load('boxing').windows).toBe(load('boxing', true).windows);
+      // Every shipped database mirrors now (boxing since it has two boxers); the shared vector does not.
+      expect(load('boxing').meta.mirrorWindows).toBe(true);
+      const tiny = readFileSync(join(__dirname, 'vectors', 'tiny.cmdb'));
+      expect(readMotionDatabase(tiny).meta.mirrorWindows).toBe(false);
+      expect(readMotionDatabase(tiny).windows).toBe(readMotionDatabase(tiny, { stored: true }).windows);
     });
 
     it('derives the features the ingest would compute from the mirrored poses, as closely as the stored ones match their own poses', () => {

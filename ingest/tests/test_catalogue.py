@@ -57,11 +57,17 @@ def test_mirror_windows_and_augmentation_come_from_the_catalogue(tmp_path, tiny_
     import pytest
     src = make_source(tmp_path / "mocap", {"cmu/bvh/02_05.bvh": tiny_bvh, "cmu/bvh/06_02.bvh": tiny_bvh})
     cat = json.loads((Path(__file__).parents[1] / "activities.json").read_text())
+    assert all(a.get("mirrorWindows", True) for a in cat["activities"].values())  # boxing too, since its second boxer
+    cat["activities"]["boxing"]["mirrorWindows"] = False  # an activity that turns them off
     specs = {s.name: s for s in plan(src, cat)}
     assert specs["boxing"].mirror_windows is False and specs["basketball"].mirror_windows is True
     assert specs["basketball"].augmentation == (0.5, 1.0) and specs["boxing"].augmentation is None
     assert DbSpec("x", "activity", "x", None, "cmu", "", "").mirror_windows is True  # the default
-    run(src, tmp_path / "out")
+    cat_file = tmp_path / "activities.json"
+    cat_file.write_text(json.dumps(cat))
+    buf = io.StringIO()
+    with redirect_stdout(buf):
+        build_all(src, tmp_path / "out", BuildConfig(), cat_file)
     box = mdb.read((tmp_path / "out" / "boxing.cmdb").read_bytes())
     bb = mdb.read((tmp_path / "out" / "basketball.cmdb").read_bytes())
     assert box.meta["mirrorWindows"] is False and bb.meta["mirrorWindows"] is True
