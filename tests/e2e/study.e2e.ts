@@ -62,6 +62,7 @@ describe('study mode in the headset', () => {
     expect(snap.study.kind).toBe('questionnaire');
     expect(snap.study.labels).toEqual({ a: true, b: true });
     expect(snap.poses.ikOffset[2]).toBeCloseTo(-1.8, 5);
+    expect(await page.evaluate(() => (window as any).__coolmoves.body()?.drawn)).toBe('skeleton');   // the paper's skeletal avatars
     // A picture of the questionnaire in the headset and of the two blinded avatars (docs/img).
     await setDevice(page, { head: [0, 1.6, 0], headQ: [-0.087, 0, 0, 0.996] });
     await frames(page, 3);

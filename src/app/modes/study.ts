@@ -96,6 +96,8 @@ export class StudyMode implements Mode {
 
   afterFrame(ctx: FrameContext): void {
     this.play.afterFrame(ctx);
+    // The paper's studies use skeletal avatars, to judge the motion alone (4.2.1): never a body or a VRM here.
+    if (this.core.avatars.kind !== 'skeleton') this.core.avatars.kind = 'skeleton';
     const r = this.runner;
     if (!r) return;
     this.bridge?.tick(ctx.now);
