@@ -52,6 +52,7 @@ function solveShared(input: Float64Array, out: Float64Array): void {
 function solveFrame(input: Float64Array, pose: Float32Array): void {
   source!.solver.solve(input, solved);
   crossfade.apply(solved, input[IN_TIME], pose);
+  scheduleUpgrade();
 }
 
 function matchSpeed(): number {
@@ -78,18 +79,21 @@ function engineFor(db: Awaited<ReturnType<typeof fetchDb>>['db']): EngineSession
   return e;
 }
 
-// The current source's sessions whose trees are still to be built: one hand's index per task, so frames
-// (messages or shared-memory wake-ups) run in between.
+// The current source's sessions whose trees are still to be built: one hand's index per task, each one
+// scheduled after an answered frame, so the first poses go out before any tree is built (measured: an
+// upgrade queued at load time delayed the first pose by its build) and frames run in between.
 let deferred: EngineSession[] = [];
 let upgradeScheduled = false;
+/** The first session still waiting for a tree, or null. A plain loop: this runs every frame, allocation-free. */
+function pendingSession(): EngineSession | null {
+  for (let i = 0; i < deferred.length; i++) if (deferred[i].indexPending) return deferred[i];
+  return null;
+}
+function upgradeOne(): void { upgradeScheduled = false; pendingSession()?.upgradeIndex(); }
 function scheduleUpgrade(): void {
-  if (upgradeScheduled || !deferred.some((e) => e.indexPending)) return;
+  if (upgradeScheduled || pendingSession() === null) return;
   upgradeScheduled = true;
-  setTimeout(() => {
-    upgradeScheduled = false;
-    deferred.find((e) => e.indexPending)?.upgradeIndex();
-    scheduleUpgrade();
-  }, 0);
+  setTimeout(upgradeOne, 0);
 }
 
 /** Makes `next` the source: warmed on the recent input, then faded in from what is on screen. */
@@ -98,7 +102,6 @@ function activate(next: Source): void {
   if (source) crossfade.begin();
   source = next;
   deferred = next.auto ? next.auto.activities.map((a) => a.session) : next.engine ? [next.engine] : [];
-  scheduleUpgrade();
 }
 
 async function load(id: number, url: string): Promise<void> {
@@ -147,7 +150,7 @@ function setParams(p: Record<string, unknown>): void {
   params = { ...params, ...p };
   const { crossfadeSeconds: c, ...rest } = p;
   if (typeof c === 'number') { crossfade.setSeconds(c); source?.auto?.crossfade.setSeconds(c); }
-  if (Object.keys(rest).length) { source?.solver.setParams(rest); scheduleUpgrade(); }
+  if (Object.keys(rest).length) source?.solver.setParams(rest);
 }
 
 scope.onmessage = (e: MessageEvent<ToWorker>) => {
@@ -157,7 +160,7 @@ scope.onmessage = (e: MessageEvent<ToWorker>) => {
     case 'auto': void loadAuto(m.id, m.databases); break;
     case 'params': setParams(m.params as Record<string, unknown>); break;
     case 'body': body = m.body; source?.solver.setBody(m.body); break;
-    case 'exclude': exclude = m; source?.engine?.excludeClip(m.clip, m.from, m.to); scheduleUpgrade(); break;
+    case 'exclude': exclude = m; source?.engine?.excludeClip(m.clip, m.from, m.to); break;
     case 'reset': source?.solver.reset(); history.clear(); crossfade.reset(); break;
     case 'shared': stopShared?.(); stopShared = serveShared(m.channels, solveShared); break;
     case 'crash': throw new Error('crash requested by test hook');
