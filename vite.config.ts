@@ -16,7 +16,7 @@ import { relayPlugin } from './src/relay/vite-plugin.ts';
 // a CDN that sends CORS headers but no CORP would be blocked. credentialless loads no-cors subresources
 // without cookies instead of blocking them, and CORS requests (fetch(), three's loaders) work as they do
 // without isolation. What still fails is what fails anyway: fetch() cannot read another origin that sends no
-// Access-Control-Allow-Origin (src/worker/isolation.ts describeCrossOriginFailure says so to the user).
+// Access-Control-Allow-Origin (src/app/bodies/vrm-load.ts says so to the user, code 'cross-origin').
 // Browsers without credentialless (Safari) ignore the header: the page is not isolated and the engine falls
 // back to postMessage.
 export const ISOLATION_HEADERS = {
