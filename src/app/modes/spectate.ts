@@ -95,7 +95,7 @@ export class SpectateMode implements Mode {
     const lines = [
       relay ? `room ${this.code} · relay ${relay.state}${relay.reconnects ? ` (${relay.reconnects} reconnects)` : ''}` : 'this browser\'s tabs (BroadcastChannel)',
       `activity ${s.activity ?? '—'}`,
-      `stream ${r.fps.toFixed(1)} fps · ${r.frames} frames${r.malformed ? ` · ${r.malformed} malformed` : ''}`,
+      `stream ${r.fps.toFixed(1)} fps · ${r.frames} frames${r.malformed ? ` · ${r.malformed} malformed` : ''} · drawing ${this.core.state.fps.toFixed(0)} fps`,
       `delivery latency ${Number.isFinite(r.latencyMs) ? `${r.latencyMs.toFixed(1)} ms` : '—'} (median of 90) · drawn ${r.buffer.behindMs.toFixed(0)} ms behind`,
     ];
     this.hudText.textContent = lines.join('\n');
