@@ -89,7 +89,7 @@ export function runFallback(opts: FallbackOptions): FallbackResult {
           const d = auto.detector.chosen, o = t * POSE_FLOATS;
           for (let b = 0; b < dbs.length; b++) {
             const e = sessions[b].accentuator, g = guards[b], a = acc[b];
-            g.update(d >= 0 && d !== b, input[IN_TIME]);
+            g.update(d >= 0 && d !== b, input, IN_TIME);
             g.mix(auto.poses[b], e.ik, guarded);
             if (e.fallback > 0.5) a.thr++;
             if (e.fallback > 0.5 || g.weight > 0.5) a.fell++;

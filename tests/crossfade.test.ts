@@ -4,6 +4,10 @@ import { describe, expect, it } from 'vitest';
 import { Crossfade, CROSSFADE_MAX_STEP } from '../src/engine/crossfade.ts';
 import { JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
 
+/** The time as the crossfade reads it: clock[0]. */
+const clock = new Float64Array(1);
+const clockAt = (t: number) => { clock[0] = t; return clock; };
+
 /** A moving pose stream: every joint on its own circle, offset by `shift` metres in x. */
 function stream(t: number, shift: number, out: Float32Array): Float32Array {
   for (let j = 0; j < JOINT_COUNT; j++) {
@@ -36,7 +40,7 @@ function run(fade: Crossfade, rate: number, shifts: number[], at: number, again 
     stream(t, shifts[src], target);
     // The same source's motion last frame: what "the target's own motion" means across the switch.
     stream((k - 1) / rate, shifts[src], prevT);
-    fade.apply(target, t, out);
+    fade.apply(target, clockAt(t), 0, out);
     if (k > 0) worst = Math.max(worst, excess(prevOut, out, prevT, target));
     if (k >= at && doneAt < 0 && !fade.active) doneAt = k;
     prevOut.set(out);
@@ -76,10 +80,10 @@ describe('crossfade', () => {
   it('fade time 0 switches at once, and nothing fades before a first pose was shown', () => {
     const now = new Crossfade(0);
     const a = stream(0, 0, new Float32Array(POSE_FLOATS)), b = stream(0, 1, new Float32Array(POSE_FLOATS)), out = new Float32Array(POSE_FLOATS);
-    now.apply(a, 0, out); now.begin(); now.apply(b, 1 / 90, out);
+    now.apply(a, clockAt(0), 0, out); now.begin(); now.apply(b, clockAt(1 / 90), 0, out);
     expect(Array.from(out)).toEqual(Array.from(b));
     const fresh = new Crossfade(0.5);
-    fresh.begin(); fresh.apply(b, 0, out);
+    fresh.begin(); fresh.apply(b, clockAt(0), 0, out);
     expect(Array.from(out)).toEqual(Array.from(b));
     expect(fresh.active).toBe(false);
   });

@@ -21,7 +21,7 @@ describe('activity detector', () => {
     const a = new Fixed(1), b = new Fixed(2);
     const det = new ActivityDetector(2, new Float32Array(81).fill(1), { tau: 0.1, margin: 0.1, hold: 0.25, warmup: 0.2 });
     let t = 0;
-    const step = (frames: number) => { for (let k = 0; k < frames; k++) { det.update([a, b], t); t += 1 / 90; } };
+    const step = (frames: number) => { for (let k = 0; k < frames; k++) { det.update([a, b], Float64Array.of(t), 0); t += 1 / 90; } };
     step(5);
     expect(det.chosen).toBe(0);
     step(60);
@@ -32,13 +32,13 @@ describe('activity detector', () => {
     // b 50 % nearer: chosen once the scores have crossed and `hold` has passed, not before.
     b.d = 0.5;
     let switchedAt = -1;
-    for (let k = 0; k < 180 && switchedAt < 0; k++) { det.update([a, b], t); t += 1 / 90; if (det.chosen === 1) switchedAt = k; }
+    for (let k = 0; k < 180 && switchedAt < 0; k++) { det.update([a, b], Float64Array.of(t), 0); t += 1 / 90; if (det.chosen === 1) switchedAt = k; }
     expect(switchedAt).toBeGreaterThan(0.25 * 90 - 1);
     expect(switchedAt).toBeLessThan(0.6 * 90);
     // An activity without any match (NaN) never wins.
     const none = new Fixed(Number.NaN);
     const det2 = new ActivityDetector(2, new Float32Array(81).fill(1));
-    for (let k = 0; k < 90; k++) det2.update([none, a], k / 90);
+    for (let k = 0; k < 90; k++) det2.update([none, a], Float64Array.of(k / 90), 0);
     expect(det2.chosen).toBe(1);
   });
 });

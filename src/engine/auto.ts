@@ -67,7 +67,7 @@ export class AutoSolver implements PoseSolver {
 
   solve(input: Float64Array, out: Float32Array): void {
     for (let i = 0; i < this.activities.length; i++) this.activities[i].session.solve(input, this.poses[i]);
-    this.detector.update(this.sources, input[IN_TIME]);
+    this.detector.update(this.sources, input, IN_TIME);
     const d = this.detector.chosen;
     const c = this.locked >= 0 ? this.locked : d < 0 ? 0 : d;
     if (c !== this.shown) {
@@ -75,10 +75,10 @@ export class AutoSolver implements PoseSolver {
       this.shown = c;
     }
     if (this.locked >= 0) {
-      this.guard.update(d >= 0 && d !== this.locked, input[IN_TIME]);
+      this.guard.update(d >= 0 && d !== this.locked, input, IN_TIME);
       this.guard.mix(this.poses[c], this.activities[c].session.accentuator.ik, this.guarded);
-      this.crossfade.apply(this.guarded, input[IN_TIME], out);
-    } else this.crossfade.apply(this.poses[c], input[IN_TIME], out);
+      this.crossfade.apply(this.guarded, input, IN_TIME, out);
+    } else this.crossfade.apply(this.poses[c], input, IN_TIME, out);
   }
   private readonly guarded = new Float32Array(POSE_FLOATS);
 

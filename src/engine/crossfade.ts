@@ -48,10 +48,12 @@ export class Crossfade {
 
   /**
    * Writes the shown pose for this frame into out: the target, or the target plus the fading gap.
-   * `time` is the frame's time in seconds (IN_TIME). out may alias target. Allocation-free.
+   * The frame's time in seconds is clock[at] (an input frame and IN_TIME: a double passed as an argument
+   * would be boxed). out may alias target. Allocation-free.
    */
-  apply(target: Float32Array, time: number, out: Float32Array): void {
+  apply(target: Float32Array, clock: Float64Array, at: number, out: Float32Array): void {
     const f = this.f;
+    const time = clock[at];
     let dt = time - f[F_LAST_T];
     if (!(dt > 0)) dt = 1 / 90;
     if (dt > 0.1) dt = 0.1;

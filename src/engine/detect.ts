@@ -92,9 +92,10 @@ export class ActivityDetector {
     this.f[F_HOLD] = 0; this.f[F_LAST_T] = NaN; this.f[F_AGE] = 0;
   }
 
-  /** Reads this frame's matches of every source (in the detector's order) and updates the choice. */
-  update(sources: readonly DetectionSource[], time: number): void {
+  /** Reads this frame's matches of every source (in the detector's order) and updates the choice; the frame's time is clock[at]. */
+  update(sources: readonly DetectionSource[], clock: Float64Array, at: number): void {
     const f = this.f, P = this.params;
+    const time = clock[at];
     let dt = time - f[F_LAST_T];
     if (!(dt > 0)) dt = 1 / 90;
     if (dt > 0.1) dt = 0.1;

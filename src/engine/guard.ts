@@ -19,9 +19,10 @@ export class OutOfActivityGuard {
 
   reset(): void { this.f[0] = 0; this.f[1] = NaN; }
 
-  /** `out` true when the detector names another activity than the chosen one this frame. */
-  update(out: boolean, time: number): void {
+  /** `out` true when the detector names another activity than the chosen one this frame (time: clock[at]). */
+  update(out: boolean, clock: Float64Array, at: number): void {
     const f = this.f;
+    const time = clock[at];
     let dt = time - f[1];
     if (!(dt > 0)) dt = 1 / 90;
     if (dt > 0.1) dt = 0.1;

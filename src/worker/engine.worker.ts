@@ -51,7 +51,7 @@ function solveShared(input: Float64Array, out: Float64Array): void {
 /** The source's pose for this frame, crossfaded from the previous source's while a fade runs. */
 function solveFrame(input: Float64Array, pose: Float32Array): void {
   source!.solver.solve(input, solved);
-  crossfade.apply(solved, input[IN_TIME], pose);
+  crossfade.apply(solved, input, IN_TIME, pose);
   scheduleUpgrade();
 }
 
