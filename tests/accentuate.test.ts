@@ -339,5 +339,5 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
       worst = Math.max(worst, maxDistFromHead(out));
     }
     expect(worst).toBeLessThan(3);
-  });
+  }, 240_000); // 100k full frames: ~30 s alone, several times that on a loaded 2-core machine
 });
