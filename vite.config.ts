@@ -29,11 +29,12 @@ export default defineConfig({
   plugins: [relayPlugin()],
   server: { host: '127.0.0.1', port: 5173, headers: ISOLATION_HEADERS },
   preview: { host: '127.0.0.1', port: 4173, headers: ISOLATION_HEADERS },
-  optimizeDeps: { include: ['kd-tree-javascript', 'mnemonist', 'iwer'] },
+  optimizeDeps: { include: ['kd-tree-javascript', 'mnemonist', 'iwer', 'idb', 'mediabunny'] },
   worker: { format: 'es' },
-  // Pages: the app (index.html), the researcher's study desk (study.html) and the crowd study (crowd.html).
+  // Pages: the app (index.html), the researcher's study desk (study.html), the crowd study (crowd.html) and
+  // the side-by-side clip from a recording (video.html; npm run video drives it).
   build: {
     target: 'es2022', chunkSizeWarningLimit: 1500,
-    rollupOptions: { input: { main: resolve(import.meta.dirname, 'index.html'), study: resolve(import.meta.dirname, 'study.html'), crowd: resolve(import.meta.dirname, 'crowd.html') } },
+    rollupOptions: { input: { main: resolve(import.meta.dirname, 'index.html'), study: resolve(import.meta.dirname, 'study.html'), crowd: resolve(import.meta.dirname, 'crowd.html'), video: resolve(import.meta.dirname, 'video.html') } },
   },
 });

@@ -3,6 +3,7 @@
 //   node .build/eval/cli.js [--db NAME|FILE.cmdb]… [--activity NAME] [--quick] [--conditions a,b]
 //                           [--protocols crossTrial,crossSubject] [--json FILE] [--out DIR] [--no-write]
 //                           [--trials DIR] [--params JSON] [--backend NAME] [--motiondb DIR]
+//   node .build/eval/cli.js --recording FILE.cmrec [--db …] [--params …]   (eval/recording.ts)
 import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import { tmpdir } from 'node:os';
@@ -17,6 +18,7 @@ import type { SplitName } from './split.ts';
 import { detectMain } from './detect-mode.ts';
 import { DEFAULT_DEVICE, DEVICE_RATES, loadDeviceExtras, type DeviceExtras } from './device.ts';
 import { DEFAULT_INPUT_FILTER, type InputFilterParams } from '../src/engine/input-filter.ts';
+import { recordingMain } from './recording.ts';
 
 /** The repository root: the nearest folder above this file with a package.json (works from eval/ and .build/eval/). */
 function findRoot(): string {
@@ -245,6 +247,8 @@ export function extrasLoader(): (d: EvalDatabase) => DeviceExtras {
 }
 
 export function main(argv: readonly string[]): number {
+  // An offline re-run of a recording has its own options (eval/recording.ts).
+  if (argv.includes('--recording')) return recordingMain(argv, join(ROOT, 'public', 'motiondb'));
   const o = parseArgs(argv);
   if (o.help) { console.log(USAGE); return 0; }
   const command = ['npm run eval', ...(argv.length ? ['--', ...argv] : [])].join(' ');

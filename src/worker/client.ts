@@ -10,6 +10,7 @@
 import { IN_TIME, INPUT_FLOATS, type BodyCalibration } from '../engine/types.ts';
 import { POSE_FLOATS } from '../engine/skeleton.ts';
 import type { EngineParams, FromWorker, ToWorker } from './protocol.ts';
+import type { SolverTraceSink } from '../recording/trace.ts';
 import { canShareMemory } from './isolation.ts';
 import type { Seqlock } from './seqlock.ts';
 import {
@@ -74,6 +75,9 @@ export class EngineClient {
   }
 
   private latestPose: LatestPose | null = null;
+  /** While a recording runs: where the Worker's trace batches go (src/recording/trace.ts). */
+  private traceSink: Pick<SolverTraceSink, 'engineTrace'> | null = null;
+  private traceDone: (() => void) | null = null;
   private shared: { input: Seqlock; pose: Seqlock } | null = null;
   private readonly inRecord = new Float64Array(INPUT_RECORD);
   private readonly poseRecord = new Float64Array(POSE_RECORD);
@@ -179,6 +183,28 @@ export class EngineClient {
 
   reset(): void { this.send({ type: 'reset' }); }
 
+  /**
+   * Starts the Worker's solver trace into `sink` (a recording) and resets the engine, so the trace begins
+   * from a state an offline engine reproduces. The Worker writes it, so it holds exactly the frames it
+   * solved, whichever exchange carried them.
+   */
+  startTrace(sink: Pick<SolverTraceSink, 'engineTrace'>): void {
+    this.traceSink = sink;
+    this.send({ type: 'trace', on: true });
+    this.reset();
+  }
+
+  /** Stops the trace; resolves once the Worker's last batch has been handed over (or after 1 s without it). */
+  stopTrace(): Promise<void> {
+    if (!this.traceSink) return Promise.resolve();
+    return new Promise((resolve) => {
+      const done = (): void => { clearTimeout(timer); this.traceSink = null; this.traceDone = null; resolve(); };
+      const timer = setTimeout(done, 1000);
+      this.traceDone = done;
+      this.send({ type: 'trace', on: false });
+    });
+  }
+
   /** Hands one input frame to the Worker. Copies it, so the caller may reuse its array at once. */
   post(input: Float64Array, now = performance.now()): void {
     if (!this.worker) return;
@@ -197,6 +223,8 @@ export class EngineClient {
     this.hasWaiting = false;
     this.status.restarts++;
     this.spawn();
+    // A new Worker traces from its empty start, then gets the configuration below like any message.
+    if (this.traceSink) this.send({ type: 'trace', on: true });
     if (this.body) this.send({ type: 'body', body: this.body });
     if (Object.keys(this.params).length) this.send({ type: 'params', params: this.params });
     if (this.excluded !== null) this.send({ type: 'exclude', ...this.excluded });
@@ -309,6 +337,10 @@ export class EngineClient {
         if (this.hasWaiting && this.status.state === 'ready') { this.hasWaiting = false; this.dispatch(this.waiting, now); }
         break;
       }
+      case 'trace':
+        if (m.records.length) this.traceSink?.engineTrace(m.records);
+        if (m.last) this.traceDone?.();
+        break;
       case 'error': {
         if (m.id !== null) {
           const p = this.pending.get(m.id);

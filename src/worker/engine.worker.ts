@@ -1,108 +1,94 @@
 // The engine Worker: owns the loaded database (or, for Auto, every activity database), the search indexes
 // and the accentuation pipeline, and answers every input frame with a pose. Everything here is the same
-// engine code that Node runs in the tests, the benchmark and the evaluation; this file only adapts it to
-// messages. A new database (or Auto) is warmed on the last second of input before it takes over, and the
-// shown pose crossfades from the old source to the new one (engine/crossfade.ts).
+// engine code that Node runs in the tests, the benchmark and the evaluation; the state kept between
+// messages is src/engine/host.ts (shared with the offline re-run of recordings), and this file only adapts
+// it to messages. A new database (or Auto) is warmed on the last second of input before it takes over, and
+// the shown pose crossfades from the old source to the new one (engine/crossfade.ts).
+//
+// While a recording runs it also writes the solver trace (src/recording/trace.ts): its starting state,
+// every message that changes the engine and every frame, in the order handled here, sent to the page in
+// batches — the page cannot know which frames the Worker skipped.
 import { fetchMotionDatabase } from '../engine/motiondb.ts';
-import { createEngine, type EngineSession } from '../engine/session.ts';
-import { AutoSolver } from '../engine/auto.ts';
-import { Crossfade } from '../engine/crossfade.ts';
-import { InputHistory } from '../engine/input-history.ts';
+import { EngineHost } from '../engine/host.ts';
 import type { FromWorker, ToWorker } from './protocol.ts';
 import { POSE_FLOATS } from '../engine/skeleton.ts';
-import { IN_TIME, type BodyCalibration } from '../engine/types.ts';
+import { IN_TIME } from '../engine/types.ts';
 import { P_ACTIVITY, P_ENGINE_MS, P_FEET, P_HAS_POSE, P_INPUT_TIME, P_MATCH, P_POSE, P_SPEED, serveShared } from './shared-exchange.ts';
-import { footStateBits } from '../engine/foot-lock.ts';
+import { TraceWriter, type TraceSource } from '../recording/trace.ts';
 
 const scope = self as unknown as { postMessage(m: FromWorker, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<ToWorker>) => void) | null };
 
-/** What answers frames: one database's engine, or Auto over the activity databases. */
-interface Source { solver: EngineSession | AutoSolver; name: string; windows: number; backend: string; auto: AutoSolver | null; engine: EngineSession | null }
-
-let source: Source | null = null;
-let params: Record<string, unknown> = {};
-let body: BodyCalibration | null = null;
-let exclude: { clip: number | null; from?: number; to?: number } = { clip: null };
+const host = new EngineHost();
+/** Where the source in use was loaded from (the trace's starting state names it). */
+let sourceFrom: TraceSource = null;
 let loadToken = 0;
 const FETCH_TIMEOUT_MS = 15000;
-const crossfade = new Crossfade();
-const history = new InputHistory(90);
-const solved = new Float32Array(POSE_FLOATS);
 
 // Shared-memory exchange (shared-exchange.ts): the input frame and pose as views into the records.
 let stopShared: (() => void) | null = null;
 const sharedPose = new Float32Array(POSE_FLOATS);
 
+// The solver trace, while a recording runs.
+const TRACE_BATCH_MS = 100;
+let trace: TraceWriter | null = null;
+let traceTimer: ReturnType<typeof setInterval> | 0 = 0;
+
+function sendTrace(last: boolean): void {
+  const records = trace?.take() ?? new Uint8Array(0);
+  if (records.length || last) post({ type: 'trace', records, last }, [records.buffer]);
+}
+
+function setTracing(on: boolean): void {
+  if (on && !trace) {
+    trace = new TraceWriter();
+    trace.control({ type: 'start', source: host.source ? sourceFrom : null, params: { ...host.params }, body: host.body ? { ...host.body } : null, exclude: { ...host.exclude } });
+    traceTimer = setInterval(() => sendTrace(false), TRACE_BATCH_MS);
+  } else if (!on && trace) {
+    clearInterval(traceTimer);
+    sendTrace(true);
+    trace = null;
+  } else if (!on) post({ type: 'trace', records: new Uint8Array(0), last: true });
+}
+
+/** One frame through the host, traced. False when there is no source yet. */
+function solveTraced(input: Float64Array, pose: Float32Array): { ok: boolean; engineMs: number } {
+  trace?.frame(input);
+  const t0 = performance.now();
+  const ok = host.solve(input, pose);
+  const engineMs = performance.now() - t0;
+  if (ok) { trace?.pose(input[IN_TIME], pose, host.matchWeight, engineMs); scheduleUpgrade(); }
+  return { ok, engineMs };
+}
+
+// The search trees are built after the first answers (EngineHost.upgradeNext): until then the exact
+// brute-force scan answers with the same results. One hand's tree per task, each scheduled after an
+// answered frame, so the first poses go out before any tree is built (an upgrade queued at load time
+// delayed the first pose by its build) and frames run in between. Each build is traced.
+let upgradeScheduled = false;
+function upgradeOne(): void { upgradeScheduled = false; if (host.upgradeNext()) trace?.control({ type: 'upgrade' }); }
+function scheduleUpgrade(): void {
+  if (upgradeScheduled || !host.indexPending) return;
+  upgradeScheduled = true;
+  setTimeout(upgradeOne, 0);
+}
+
 function solveShared(input: Float64Array, out: Float64Array): void {
   out[P_INPUT_TIME] = input[IN_TIME];
-  history.push(input);
-  if (!source) { out[P_HAS_POSE] = 0; out[P_MATCH] = 0; out[P_ENGINE_MS] = 0; out[P_SPEED] = 0; out[P_ACTIVITY] = -1; out[P_FEET] = 0; return; }
-  const t0 = performance.now();
-  solveFrame(input, sharedPose);
-  out[P_ENGINE_MS] = performance.now() - t0;
+  const { ok, engineMs } = solveTraced(input, sharedPose);
+  const source = host.source;
+  if (!ok || !source) { out[P_HAS_POSE] = 0; out[P_MATCH] = 0; out[P_ENGINE_MS] = 0; out[P_SPEED] = 0; out[P_ACTIVITY] = -1; out[P_FEET] = 0; return; }
+  out[P_ENGINE_MS] = engineMs;
   out[P_MATCH] = source.solver.matchWeight;
-  out[P_SPEED] = matchSpeed();
-  out[P_FEET] = feet();
+  out[P_SPEED] = host.matchSpeed();
+  out[P_FEET] = host.feet();
   out[P_ACTIVITY] = source.auto ? source.auto.chosen : -1;
   out[P_HAS_POSE] = 1;
   out.set(sharedPose, P_POSE);
 }
 
-/** The source's pose for this frame, crossfaded from the previous source's while a fade runs. */
-function solveFrame(input: Float64Array, pose: Float32Array): void {
-  source!.solver.solve(input, solved);
-  crossfade.apply(solved, input, IN_TIME, pose);
-  scheduleUpgrade();
-}
-
-function matchSpeed(): number {
-  const s = source!;
-  return s.auto ? s.auto.matchSpeed : s.engine!.accentuator.matchSpeed;
-}
-
-/** The shown engine's foot-lock state (footStateBits). */
-function feet(): number {
-  const s = source!;
-  return footStateBits((s.auto ? s.auto.accentuator : s.engine!.accentuator).footLock);
-}
-
 function post(m: FromWorker, transfer: Transferable[] = []): void { scope.postMessage(m, transfer); }
 
 const fetchDb = (url: string) => fetchMotionDatabase(url, (u) => fetch(u, { signal: AbortSignal.timeout(FETCH_TIMEOUT_MS) }));
-
-function engineFor(db: Awaited<ReturnType<typeof fetchDb>>['db']): EngineSession {
-  const { crossfadeSeconds: _c, ...engineParams } = params;
-  // The search trees are built after the first answers (deferIndex, scheduleUpgrade below): until then the
-  // exact brute-force scan answers with the same results, so the first pose waits for nothing but the read.
-  const e = createEngine(db, { params: engineParams, backend: (params.backend as string) || undefined, deferIndex: true });
-  if (body) e.setBody(body);
-  return e;
-}
-
-// The current source's sessions whose trees are still to be built: one hand's index per task, each one
-// scheduled after an answered frame, so the first poses go out before any tree is built (measured: an
-// upgrade queued at load time delayed the first pose by its build) and frames run in between.
-let deferred: EngineSession[] = [];
-let upgradeScheduled = false;
-/** The first session still waiting for a tree, or null. A plain loop: this runs every frame, allocation-free. */
-function pendingSession(): EngineSession | null {
-  for (let i = 0; i < deferred.length; i++) if (deferred[i].indexPending) return deferred[i];
-  return null;
-}
-function upgradeOne(): void { upgradeScheduled = false; pendingSession()?.upgradeIndex(); }
-function scheduleUpgrade(): void {
-  if (upgradeScheduled || pendingSession() === null) return;
-  upgradeScheduled = true;
-  setTimeout(upgradeOne, 0);
-}
-
-/** Makes `next` the source: warmed on the recent input, then faded in from what is on screen. */
-function activate(next: Source): void {
-  history.replay(next.solver, solved);
-  if (source) crossfade.begin();
-  source = next;
-  deferred = next.auto ? next.auto.activities.map((a) => a.session) : next.engine ? [next.engine] : [];
-}
 
 async function load(id: number, url: string): Promise<void> {
   const token = ++loadToken;
@@ -111,10 +97,10 @@ async function load(id: number, url: string): Promise<void> {
     // A server that never finishes the response must not leave the engine loading forever.
     const { db } = await fetchDb(url);
     if (token !== loadToken) return; // a newer load superseded this one
-    const next = engineFor(db);
-    if (exclude.clip !== null) next.excludeClip(exclude.clip, exclude.from, exclude.to);
-    activate({ solver: next, name: db.meta.name, windows: db.windows, backend: next.backend, auto: null, engine: next });
-    post({ type: 'loaded', id, name: db.meta.name, windows: db.windows, loadMs: performance.now() - t0, buildMs: next.buildMs, backend: next.backend });
+    const s = host.useDatabase(db);
+    sourceFrom = { url };
+    trace?.control({ type: 'loaded', source: sourceFrom });
+    post({ type: 'loaded', id, name: s.name, windows: s.windows, loadMs: performance.now() - t0, buildMs: s.engine!.buildMs, backend: s.backend });
   } catch (err) {
     if (token !== loadToken) return;
     const e = err as { code?: string; message?: string; name?: string };
@@ -129,11 +115,11 @@ async function loadAuto(id: number, dbs: { name: string; url: string }[]): Promi
     if (dbs.length === 0) throw Object.assign(new Error('no activity databases to choose from'), { code: 'no-activities' });
     const loaded = await Promise.all(dbs.map(async (d) => ({ name: d.name, db: (await fetchDb(d.url)).db })));
     if (token !== loadToken) return;
-    const auto = new AutoSolver(loaded.map((l) => ({ name: l.name, session: engineFor(l.db) })), { crossfadeSeconds: crossfadeSeconds() });
-    const windows = loaded.reduce((n, l) => n + l.db.windows, 0);
-    const backend = auto.activities[0].session.backend;
-    activate({ solver: auto, name: 'auto', windows, backend, auto, engine: null });
-    post({ type: 'loaded', id, name: 'auto', windows, loadMs: performance.now() - t0, buildMs: auto.activities.reduce((s, a) => s + a.session.buildMs, 0), backend, activities: loaded.map((l) => l.name) });
+    const s = host.useAuto(loaded);
+    sourceFrom = { auto: dbs.map((d) => ({ ...d })) };
+    trace?.control({ type: 'loaded', source: sourceFrom });
+    const auto = s.auto!;
+    post({ type: 'loaded', id, name: 'auto', windows: s.windows, loadMs: performance.now() - t0, buildMs: auto.activities.reduce((n, a) => n + a.session.buildMs, 0), backend: s.backend, activities: loaded.map((l) => l.name) });
   } catch (err) {
     if (token !== loadToken) return;
     const e = err as { code?: string; message?: string; name?: string };
@@ -141,38 +127,25 @@ async function loadAuto(id: number, dbs: { name: string; url: string }[]): Promi
   }
 }
 
-function crossfadeSeconds(): number | undefined {
-  const s = params.crossfadeSeconds;
-  return typeof s === 'number' ? s : undefined;
-}
-
-function setParams(p: Record<string, unknown>): void {
-  params = { ...params, ...p };
-  const { crossfadeSeconds: c, ...rest } = p;
-  if (typeof c === 'number') { crossfade.setSeconds(c); source?.auto?.crossfade.setSeconds(c); }
-  if (Object.keys(rest).length) source?.solver.setParams(rest);
-}
-
 scope.onmessage = (e: MessageEvent<ToWorker>) => {
   const m = e.data;
   switch (m.type) {
     case 'load': void load(m.id, m.url); break;
     case 'auto': void loadAuto(m.id, m.databases); break;
-    case 'params': setParams(m.params as Record<string, unknown>); break;
-    case 'body': body = m.body; source?.solver.setBody(m.body); break;
-    case 'exclude': exclude = m; source?.engine?.excludeClip(m.clip, m.from, m.to); break;
-    case 'reset': source?.solver.reset(); history.clear(); crossfade.reset(); break;
+    case 'params': trace?.control(m); host.setParams(m.params as Record<string, unknown>); break;
+    case 'body': trace?.control(m); host.setBody(m.body); break;
+    case 'exclude': trace?.control(m); host.setExclude(m); break;
+    case 'reset': trace?.control(m); host.reset(); break;
+    case 'trace': setTracing(m.on); break;
     case 'shared': stopShared?.(); stopShared = serveShared(m.channels, solveShared); break;
     case 'crash': throw new Error('crash requested by test hook');
     case 'frame': {
       const pose = m.recycle && m.recycle.length === POSE_FLOATS ? m.recycle : new Float32Array(POSE_FLOATS);
-      history.push(m.input);
-      if (!source) { post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose: new Float32Array(0), input: m.input, matchWeight: 0, matchSpeed: 0, activity: null, feet: 0, engineMs: 0 }, [m.input.buffer]); return; }
-      const t0 = performance.now();
-      solveFrame(m.input, pose);
-      const engineMs = performance.now() - t0;
+      const { ok, engineMs } = solveTraced(m.input, pose);
+      const source = host.source;
+      if (!ok || !source) { post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose: new Float32Array(0), input: m.input, matchWeight: 0, matchSpeed: 0, activity: null, feet: 0, engineMs: 0 }, [m.input.buffer]); return; }
       const auto = source.auto;
-      post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose, input: m.input, matchWeight: source.solver.matchWeight, matchSpeed: matchSpeed(), activity: auto ? auto.chosenName : null, feet: feet(), engineMs }, [pose.buffer, m.input.buffer]);
+      post({ type: 'pose', seq: m.seq, sentAt: m.sentAt, pose, input: m.input, matchWeight: source.solver.matchWeight, matchSpeed: host.matchSpeed(), activity: auto ? auto.chosenName : null, feet: host.feet(), engineMs }, [pose.buffer, m.input.buffer]);
       break;
     }
   }

@@ -24,6 +24,8 @@ export type ToWorker =
   | { type: 'frame'; seq: number; sentAt: number; input: Float64Array; recycle: Float32Array | null }
   /** From now on frames arrive and poses leave through shared memory (shared-exchange.ts), not messages. */
   | { type: 'shared'; channels: SharedChannels }
+  /** Start (on) or stop writing the solver trace (src/recording/trace.ts) of every message and frame handled. */
+  | { type: 'trace'; on: boolean }
   /** Test hook: makes the worker throw from its message handler, as a crash would. */
   | { type: 'crash' };
 
@@ -37,4 +39,6 @@ export type FromWorker =
    * `feet` the foot lock's state (engine/foot-lock.ts footStateBits).
    */
   | { type: 'pose'; seq: number; sentAt: number; pose: Float32Array; input: Float64Array; matchWeight: number; matchSpeed: number; activity: string | null; feet: number; engineMs: number }
-  | { type: 'error'; id: number | null; code: string; message: string };
+  | { type: 'error'; id: number | null; code: string; message: string }
+  /** A batch of trace records (transferred), sent every 100 ms while tracing; `last` when tracing stopped. */
+  | { type: 'trace'; records: Uint8Array; last: boolean };

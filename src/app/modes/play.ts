@@ -16,6 +16,8 @@ import {
 import { BroadcastTransport } from '../broadcast.ts';
 import { StreamSink } from '../stream-out.ts';
 import { RelaySender } from '../relay-client.ts';
+import { RECORD_ITEM, RecordingControl } from '../record/control.ts';
+import { TracedSolver } from '../../recording/traced-solver.ts';
 import { ClipSource } from '../sources/clip.ts';
 import { LadderSink } from '../sinks/ladder.ts';
 import { parseClipLadders, parseLadder, type ClipLadder } from '../ladder.ts';
@@ -62,7 +64,10 @@ export class PlayMode implements Mode {
   /** Handlers for panel ids by prefix, tried before the built-in ones (e.g. 'relay:' → the relay's). */
   readonly controls = new Map<string, (id: string, u: number) => void>();
   databases: DbEntry[] = [];
-  private readonly ik = new IkSolver();
+  /** The white avatar's solver; traced while a recording runs. */
+  private readonly ik = new TracedSolver(new IkSolver());
+  /** The panel's Record control: the drawn frames and both solvers' trace into a recording. */
+  readonly recording: RecordingControl;
   private readonly xr: XrSessionSource;
   private readonly clip: ClipSource;
   private readonly tpose = new TPoseSpanDetector();
@@ -89,7 +94,15 @@ export class PlayMode implements Mode {
     this.ladder = new LadderSink(core.stage.ladder, {
       replayCentre: () => this.clip.replay?.centreNow ?? null, height: () => this.settings.height,
     });
-    this.sinks = [core.avatars, core.room, this.ladder, this.stream];
+    this.recording = new RecordingControl({
+      describe: () => ({ source: this.session ? 'xr' : 'desktop', activity: this.currentActivity(), database: this.engine.status.database }),
+      solvers: { engine: this.engine, ik: this.ik },
+      onChange: () => this.panelDirty(),
+      onMessage: (text, tone) => { this.core.messages.note(text); if (tone === 'error') this.core.messages.set(text, 'error'); },
+    });
+    this.panelRows.push(this.recording.panelRow());
+    this.controls.set(RECORD_ITEM, () => { void this.recording.toggle(); });
+    this.sinks = [core.avatars, core.room, this.ladder, this.stream, this.recording];
     this.engine.on('status', (s) => this.onEngineStatus(s));
     this.engine.on('error', (s) => this.onEngineError(s));
     this.panelRows.push(footRow(this.settings));
@@ -409,6 +422,11 @@ export class PlayMode implements Mode {
     if (json !== this.lastSettings) { this.lastSettings = json; this.core.emit('settings', shown); }
   }
 
+  /** The activity of the database in use ('' before one is chosen). */
+  private currentActivity(): string {
+    return this.databases.find((d) => d.name === this.settings.database)?.activity ?? this.settings.database ?? '';
+  }
+
   /** The ladder of the current database (if it has one): the user's in a headset, the replayed clip's own on the desktop. */
   private syncLadder(): void {
     const entry = this.databases.find((d) => d.name === this.settings.database);
@@ -421,6 +439,8 @@ export class PlayMode implements Mode {
 
   /** The panel shows the current settings, databases, rows and status again. */
   panelDirty(): void {
+    const i = this.recording ? this.panelRows.findIndex((r) => r.label === 'Recording') : -1;
+    if (i >= 0) this.panelRows[i] = this.recording.panelRow();
     this.core.stage.panel.setView({ settings: this.settings, databases: this.databases, rows: this.panelRows });
     this.core.statusChanged();
   }

@@ -14,6 +14,7 @@ import type { Core } from '../core/core.ts';
 import type { FrameContext, FrameSink, FrameSource, Mode } from '../core/types.ts';
 import type { StatusLine } from '../panel.ts';
 import type { StreamFrame } from '../../stream/frame.ts';
+import { RecordingControl } from '../record/control.ts';
 
 const HUD_MS = 250;
 
@@ -28,6 +29,9 @@ export class SpectateMode implements Mode {
   private readonly hudText: HTMLElement;
   private readonly viewButton: HTMLButtonElement;
   private hudAt = 0;
+  /** The page's Record button: what this spectator receives, into a recording (no solver trace: it solves nothing). */
+  readonly recording: RecordingControl;
+  private readonly recordButton = document.createElement('button');
 
   /** `code`: a relay room; null: this browser's other tabs. */
   constructor(private readonly core: Core, readonly code: string | null) {
@@ -37,7 +41,16 @@ export class SpectateMode implements Mode {
     this.receiver = new StreamReceiver(this.relay ? (now) => this.relay!.relayNow(now) : undefined);
     this.local = code ? null : new BroadcastListener(this.receiver);
     this.view = new ParticipantViewSink(core.stage, core.avatars);
-    this.sinks = [core.avatars, core.room, new FollowCameraSink(core.stage), new ControllersSink(core.stage), this.view];
+    this.recording = new RecordingControl({
+      describe: () => ({ source: 'spectator', activity: this.receiver.events.get('database')?.data.activity as string ?? '', database: (this.receiver.events.get('database')?.data.name as string) ?? null }),
+      onChange: () => { this.recordButton.textContent = this.recording.panelRow().items[0].label; },
+      onMessage: (text) => core.messages.note(text),
+    });
+    this.recordButton.id = 'record';
+    this.recordButton.textContent = this.recording.panelRow().items[0].label;
+    this.recordButton.addEventListener('click', () => void this.recording.toggle());
+    (core.dom.enterVr?.parentElement ?? document.body).appendChild(this.recordButton);
+    this.sinks = [core.avatars, core.room, new FollowCameraSink(core.stage), new ControllersSink(core.stage), this.view, this.recording];
     this.source = { next: (ctx, out) => this.next(ctx, out) };
     ({ hud: this.hud, text: this.hudText, button: this.viewButton } = this.buildHud());
     core.messages.set(this.waiting(), 'info');
