@@ -132,6 +132,8 @@ describe('eval --recording (offline re-run)', () => {
       now = f * 11;
       clipInputFrame(db, 0, f, input);
       ik.solve(input, ikPose);
+      // The Worker builds its deferred search trees between frames, one hand at a time.
+      if (f === 50 || f === 51) { if (worker.upgradeNext()) trace.control({ type: 'upgrade' }); }
       if (f === 90) { trace.control({ type: 'params', params: { strength: 0.4 } }); worker.setParams({ strength: 0.4 }); }
       // A database switch mid-recording: the new engine is warmed on the last second and crossfaded in.
       if (f === 110) { worker.useDatabase(basketball); trace.control({ type: 'loaded', source: { url: 'http://127.0.0.1:5173/motiondb/basketball.cmdb' } }); }
