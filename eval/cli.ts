@@ -50,6 +50,8 @@ export interface CliOptions {
   noise: [number, number];
   /** The app's input filter (One Euro fcMin Hz, beta) or null for none. */
   filter: InputFilterParams | null;
+  /** 'truth': give the solvers the subject's own body instead of the app's calibration (a diagnostic). */
+  calibration: 'app' | 'truth';
   /** With device input, also run CoolMoves on the ideal input (the device model's cost). */
   compare: boolean;
   help: boolean;
@@ -80,13 +82,15 @@ export const USAGE = `npm run eval -- [options]
   --noise H,C           the device noise's σ in mm, head and controllers (default 1,2)
   --filter F,B|off      the app's input filter, One Euro cut-off at rest F Hz and speed coefficient B
                         (src/engine/input-filter.ts; default ${DEFAULT_INPUT_FILTER.fcMin},${DEFAULT_INPUT_FILTER.beta}), or off
+  --calibration app|truth  app (default): the app's calibration; truth: the subject's own height and arm
+                        chain with the device input (a diagnostic of where the device model's cost is)
   --no-compare          with device input, skip the second CoolMoves run on the ideal input
   --detect              Auto's activity detection (confusion, accuracy, switch time) and the fallback's
                         cross-activity replay over every activity database, held-out trials (and any
                         --trials); merged into results.json as "detection" and "fallback"`;
 
 export function parseArgs(argv: readonly string[]): CliOptions {
-  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', inputModel: 'device', rate: DEFAULT_DEVICE.rate, seed: DEFAULT_DEVICE.seed, noise: [DEFAULT_DEVICE.headNoise, DEFAULT_DEVICE.handNoise], filter: DEFAULT_DEVICE.filter, compare: true, detect: false, help: false };
+  const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', inputModel: 'device', rate: DEFAULT_DEVICE.rate, seed: DEFAULT_DEVICE.seed, noise: [DEFAULT_DEVICE.headNoise, DEFAULT_DEVICE.handNoise], filter: DEFAULT_DEVICE.filter, calibration: 'app', compare: true, detect: false, help: false };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const [flag, inline] = a.startsWith('--') && a.includes('=') ? [a.slice(0, a.indexOf('=')), a.slice(a.indexOf('=') + 1)] : [a, undefined];
@@ -155,6 +159,12 @@ export function parseArgs(argv: readonly string[]): CliOptions {
         const [fcMin, beta] = v.split(',').map(Number);
         if (!(fcMin > 0 && beta >= 0)) throw new Error('--filter is FCMIN,BETA (Hz, Hz·s/m) or off');
         o.filter = { ...DEFAULT_INPUT_FILTER, fcMin, beta };
+        break;
+      }
+      case '--calibration': {
+        const v = value();
+        if (v !== 'app' && v !== 'truth') throw new Error('--calibration is app or truth');
+        o.calibration = v;
         break;
       }
       case '--no-compare': o.compare = false; break;
@@ -273,7 +283,7 @@ export function main(argv: readonly string[]): number {
     console.log(`eval: ${searched.map((d) => `${d.name} (${d.db.meta.clips.length} clips, ${d.db.windows} windows)`).join(', ')}; conditions ${o.conditions.join(', ')}${o.quick ? '; --quick' : ''}`);
     const result = runEvaluation({
       databases, external, conditions: o.conditions, protocols, params: o.params, quick: o.quick, split: o.split,
-      inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1], filter: o.filter }, extras: extrasLoader(), log: (l) => console.log(l),
+      inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1], filter: o.filter }, calibration: o.calibration, extras: extrasLoader(), log: (l) => console.log(l),
     });
     if (o.inputModel === 'device' && o.compare && o.conditions.includes('coolmoves')) {
       console.log('eval: CoolMoves again on the ideal input (--input truth), for the device model\'s cost');

@@ -8,7 +8,7 @@ import type { PoseSolver } from '../src/engine/types.ts';
 import { createEngine, type EngineSession, type SessionParams } from '../src/engine/session.ts';
 import { DEFAULT_ACCENT_PARAMS, type AccentParams } from '../src/engine/accentuate.ts';
 import { IkSolver } from '../src/engine/ik/index.ts';
-import { clipsKept, relativeBoneLengths, wristSpan } from '../src/engine/retarget.ts';
+import { clipsKept, relativeBoneLengths, standingHeadRatio, wristSpan } from '../src/engine/retarget.ts';
 import { armSpanFromWrists } from '../src/engine/ik/calibration.ts';
 import type { BodyCalibration } from '../src/engine/types.ts';
 import { clipSums, distinctJoints, emptySums, finalise, jointGroups, mergeSums, standardDeviation, type JointGroups, type MetricSums, type Metrics } from './metrics.ts';
@@ -82,6 +82,8 @@ export interface EvalOptions {
   device?: Partial<DeviceOptions>;
   /** The device extras of each database (ingest/device.py), by database; required for inputModel 'device'. */
   extras?: (db: EvalDatabase) => DeviceExtras;
+  /** 'app' (default): the app's calibration of the device input; 'truth': the subject's own body (a diagnostic). */
+  calibration?: 'app' | 'truth';
   /** 'tune': replay only tune frames and search no window touching an untuned frame; 'holdout': only untuned frames. */
   split?: SplitName;
 }
@@ -236,6 +238,7 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
     const extras = inputModel === 'device' ? opts.extras!(task.database) : null;
     const recs: (Recording & { calibration: DeviceCalibration; all: Ranges; untuned: Ranges; seg: Segment })[] = segs.map((seg) => {
       const rec = extras ? deviceRecording(srcDb, extras, seg, device) : { ...recordSegment(srcDb, seg), calibration: truthCalibration(srcDb, fold.subject) };
+      if (opts.calibration === 'truth') rec.calibration = truthCalibration(srcDb, fold.subject);
       const rate = rec.rate ?? srcDb.meta.sampleRate;
       const toFrames = (r: Ranges) => toReplayFrames(r, seg, srcDb.meta.sampleRate, rate, rec.frames);
       const untuned: Ranges = split === 'all' ? toFrames(segmentRanges(srcDb, task.database.activity, seg, 'untuned')) : split === 'holdout' ? [[0, rec.frames]] : [];
@@ -245,7 +248,8 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
     p.frames += frames;
     const groups = groupsFor(srcDb);
     distinct[task.database.name] = [...groups.distinct];
-    const rel = relativeBoneLengths(task.searched.db, clipsKept(task.searched.db, fold.keep));
+    const keptClips = clipsKept(task.searched.db, fold.keep);
+    const rel = relativeBoneLengths(task.searched.db, keptClips), headRatio = standingHeadRatio(task.searched.db, keptClips);
 
     let engine: EngineSession | null = null;
     const result: FoldResult = {
@@ -271,7 +275,7 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
         }
         let solver: PoseSolver;
         if (cp === 'ik' || cp === 'ikTextbook') {
-          ik.setProportions(cp === 'ik' ? rel : null);
+          ik.setProportions(cp === 'ik' ? rel : null, headRatio);
           solver = ik; // the app runs the IK on the main thread, on the current frame: no delay
         } else {
           if (!engine) { engine = engineFor(task.searched); engine.keepWindows(fold.keep); backendName = engine.backend; }

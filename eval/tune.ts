@@ -66,7 +66,7 @@ function main(argv: string[]): void {
     const engineKeys = Object.fromEntries(Object.entries(point).filter(([k]) => !k.startsWith('filter.')));
     const filter = filterKeys.length ? { ...(o.filter ?? DEFAULT_INPUT_FILTER), ...Object.fromEntries(filterKeys.map(([k, v]) => [k.slice(7), v])) } : o.filter;
     const params = { ...base, ...toParams(engineKeys) };
-    const r = runEvaluation({ databases: dbs, conditions, protocols: o.protocols ?? ['crossTrial', 'crossSubject'], params, split, inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1], filter }, extras: extrasLoader() });
+    const r = runEvaluation({ databases: dbs, conditions, protocols: o.protocols ?? ['crossTrial', 'crossSubject'], params, split, inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1], filter }, calibration: o.calibration, extras: extrasLoader() });
     const s = summary(r);
     const acts = Object.keys(r.activities);
     console.log(`${JSON.stringify(point).padEnd(48)} | CT free ${f(s['crossTrial.free'])} lower ${f(s['crossTrial.lower'])} mean ${f(s['crossTrial.mean'])} [${acts.map((a) => `${a} ${f(s[`crossTrial.${a}`])}`).join(', ')}] jit× ${f(s['crossTrial.jitterRatio'])} | CS free ${f(s['crossSubject.free'])} lower ${f(s['crossSubject.lower'])} [${acts.map((a) => `${a} ${f(s[`crossSubject.${a}`])}`).join(', ')}] jit× ${f(s['crossSubject.jitterRatio'])} | ${r.seconds.toFixed(0)} s`);

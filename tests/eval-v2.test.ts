@@ -4,7 +4,7 @@ import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { J, JOINT_COUNT, PARENTS, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { IkSolver } from '../src/engine/ik/index.ts';
-import { relativeBoneLengths, userBoneLengths } from '../src/engine/retarget.ts';
+import { dbConventionHeight, HEAD_JOINT_BELOW_HEIGHT, relativeBoneLengths, standingHeadRatio, userBoneLengths } from '../src/engine/retarget.ts';
 import { wristsFromArmSpan } from '../src/engine/ik/calibration.ts';
 import { loadDatabase, ROOT } from '../eval/cli.ts';
 import { crossSubjectFolds, crossTrialFolds } from '../eval/folds.ts';
@@ -140,5 +140,21 @@ describe('the results JSON keeps its stable keys', () => {
       'conditions.coolmoves.crossSubject.untuned.rawHandCm: missing or not a number',
       'activities.walk.conditions.ik.crossTrial.footHeightCorrLeft: missing or not a number',
     ]);
+  });
+});
+
+describe('the user in the database\'s height convention', () => {
+  it('the standing head ratio is the head joint over META height when the feet are down, and scales the user head to head', () => {
+    const db = shipped[0].db;
+    const r = standingHeadRatio(db);
+    // CMU's head joint stands at about 0.93 of the head-top height (06's T-pose frame: 1.439 / 1.536 m).
+    expect(r).toBeGreaterThan(0.9);
+    expect(r).toBeLessThan(0.95);
+    // Lowering every frame's head by 10 cm lowers the ratio: it reads the data, not a constant.
+    const moved = { ...db, head: Float32Array.from(db.head, (v, i) => (i % 7 === 1 ? v - 0.1 : v)), poses: Float32Array.from(db.poses, (v, i) => (i % 3 === 1 ? v + 0.1 : v)) };
+    expect(standingHeadRatio(moved as typeof db)).toBeLessThan(r - 0.05);
+    // A user whose head joint stands at r × H (height H + the app's 0.19 m above it) is H in the database's terms.
+    expect(dbConventionHeight(1.5 * r + HEAD_JOINT_BELOW_HEIGHT, r)).toBeCloseTo(1.5, 9);
+    expect(dbConventionHeight(1.7, 0)).toBe(1.7); // unknown ratio: the height as given
   });
 });

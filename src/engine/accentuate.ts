@@ -15,7 +15,7 @@ import { alignmentWeights, kovarYaw, rotateYaw } from './align.ts';
 import { blendPoses, inverseDistanceWeights } from './blend.ts';
 import { ewmaStep, matchWeight, MW_DIST, MW_MIN, MW_SCALE, MW_STEPS, MW_STEP_WEIGHT, MW_WEIGHT } from './smooth.ts';
 import {
-  clipsKept, enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo, userBoneLengths,
+  clipsKept, enforceBoneLengths, HINGES, limitHingeAngle, setHingeLimit, referenceHeight, relativeBoneLengths, translateJointTo, userBoneLengths, standingHeadRatio, dbConventionHeight,
 } from './retarget.ts';
 import { windowHeadHeights, withHeadHeight } from './head-height.ts';
 import { LiveFeaturiser, normaliseFeature, yawOfQuat, type HandWindow } from './features.ts';
@@ -56,6 +56,8 @@ export interface AccentParams extends FootLockParams {
   heightWeight: number;
   /** Keep the feet out of the floor (y = 0) by bending the legs, as a planted foot would. */
   floorContact: boolean;
+  /** Scale the user by head joint height in the database's convention (dbConventionHeight), not by the bare height. */
+  headScale: boolean;
   /** Smoothing predicts with the matched clips' own motion before it averages (see alignAndBlend). */
   smoothPredict: boolean;
   /**
@@ -73,7 +75,7 @@ export interface AccentParams extends FootLockParams {
  */
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
   kLeft: 20, kRight: 20, threshold: 20, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
-  smoothScale: 3, smoothMin: 0.2, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, smoothPredict: true, smoothLegsInWorld: true,
+  smoothScale: 3, smoothMin: 0.2, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, headScale: true, smoothPredict: true, smoothLegsInWorld: true,
   ...DEFAULT_FOOT_LOCK,
 };
 
@@ -151,6 +153,8 @@ export class Accentuator implements PoseSolver {
   private body: BodyCalibration = { ...DEFAULT_BODY };
   /** Height and proportions learnt from the searchable clips only: a held-out trial teaches nothing. */
   private refHeight!: number;
+  /** The searchable subjects' standing head joint height / META height (standingHeadRatio). */
+  private headRatio = 0;
   private relLengths!: Float64Array;
   private readonly lengths = new Float64Array(JOINT_COUNT);
   private readonly mixedLengths = new Float64Array(JOINT_COUNT);
@@ -278,6 +282,7 @@ export class Accentuator implements PoseSolver {
     const clips = clipsKept(this.db, keep);
     this.refHeight = referenceHeight(this.db, clips);
     this.relLengths = relativeBoneLengths(this.db, clips);
+    this.headRatio = standingHeadRatio(this.db, clips);
     this.scaleBones();
   }
 
@@ -288,8 +293,11 @@ export class Accentuator implements PoseSolver {
    * instead changed nothing measurable (tuning split, docs/evaluation.md).
    */
   private scaleBones(): void {
-    userBoneLengths(this.relLengths, this.body, this.lengths);
-    this.f[F_TO_DB] = this.refHeight / this.body.height;
+    // The user in the database's height convention (head joint to head joint), so a database whose "height"
+    // is a head-top marker and a user whose height is eyes + 0.10 m are scaled alike (docs/evaluation.md).
+    const h = this.params.headScale ? dbConventionHeight(this.body.height, this.headRatio) : this.body.height;
+    userBoneLengths(this.relLengths, this.body, this.lengths, h);
+    this.f[F_TO_DB] = this.refHeight / h;
   }
 
   /** The backend searched once any deferred build is done. */

@@ -59,20 +59,71 @@ export function wristSpan(lengths: ArrayLike<number>): number {
 export const ARM_BONES: readonly number[] = [...LEFT_ARM, ...RIGHT_ARM];
 
 /**
- * The user's bones (metres) in a database's proportions: `rel` (relativeBoneLengths) times the height, and,
+ * The user's bones (metres) in a database's proportions: `rel` (relativeBoneLengths) times `scaleHeight` (the
+ * user's height in the database's own height convention, dbConventionHeight; body.height by default), and,
  * when the arm span was calibrated, arms of the user's own length (chest to wrist: half the T-pose wrist
- * distance, wristsFromArmSpan). The accentuation engine and the evaluation's fair IK baseline both use it.
+ * distance, wristsFromArmSpan of the calibrated height, as the calibration measured it). The accentuation
+ * engine and the evaluation's fair IK baseline both use it.
  */
-export function userBoneLengths<T extends Float64Array | Float32Array>(rel: ArrayLike<number>, body: BodyCalibration, out: T): T {
-  const h = body.height;
-  for (let j = 0; j < JOINT_COUNT; j++) out[j] = rel[j] * h;
+export function userBoneLengths<T extends Float64Array | Float32Array>(rel: ArrayLike<number>, body: BodyCalibration, out: T, scaleHeight = body.height): T {
+  for (let j = 0; j < JOINT_COUNT; j++) out[j] = rel[j] * scaleHeight;
   if (!(body.armSpan > 0)) return out;
-  const dbReach = wristSpan(rel) / 2;
-  const userReach = wristsFromArmSpan(body.armSpan, h) / (2 * h);
+  const dbReach = (wristSpan(rel) / 2) * scaleHeight;
+  const userReach = wristsFromArmSpan(body.armSpan, body.height) / 2;
   if (!(dbReach > 0 && userReach > 0)) return out;
   const k = userReach / dbReach;
   for (const j of ARM_BONES) out[j] *= k;
   return out;
+}
+
+/** Standing height (the app's: eyes + 0.10 m) minus this is the head joint's standing height (eyes − 0.09 m). */
+export const HEAD_JOINT_BELOW_HEIGHT = 0.19;
+
+/** The percentile of the head heights over feet-down frames taken as standing upright (tuning split). */
+export const STANDING_PERCENTILE = 0.98;
+
+/** Both feet within this of the floor (m): a standing frame for standingHeadRatio. */
+const FEET_DOWN = 0.05;
+
+/**
+ * A database's head joint height when its subjects stand, as a fraction of their META height: per subject,
+ * the STANDING_PERCENTILE of the head joint's height over the frames where both feet are on the floor (upright
+ * frames dominate; jumps, rungs and crouches are left out), over the subject's height; frame-weighted over
+ * the given clips (all when null). 0 when no frame qualifies. Databases measure "height" differently (CMU's
+ * head-top marker, Bandai-Namco's head joint); the head joint is a point both the headset and every
+ * database have, so scaling by it compares like with like.
+ */
+export function standingHeadRatio(db: MotionDatabase, clips: ArrayLike<number> | null = null): number {
+  const bySubject = new Map<number, number[]>();
+  for (const clip of selectedClips(db, clips)) {
+    const h = db.meta.subjects[clip.subject]?.height;
+    if (!(h > 0)) continue;
+    const ys = bySubject.get(clip.subject) ?? [];
+    bySubject.set(clip.subject, ys);
+    for (let f = clip.poseOffset; f < clip.poseOffset + clip.frames; f++) {
+      const o = f * POSE_FLOATS, hy = db.head[7 * f + 1];
+      const l = hy + Math.min(db.poses[o + 3 * J.leftFoot + 1], db.poses[o + 3 * J.leftToes + 1]);
+      const r = hy + Math.min(db.poses[o + 3 * J.rightFoot + 1], db.poses[o + 3 * J.rightToes + 1]);
+      if (l < FEET_DOWN && r < FEET_DOWN) ys.push(hy / h);
+    }
+  }
+  let sum = 0, n = 0;
+  for (const ys of bySubject.values()) {
+    if (ys.length === 0) continue;
+    ys.sort((a, b) => a - b);
+    sum += ys[Math.floor(STANDING_PERCENTILE * (ys.length - 1))] * ys.length;
+    n += ys.length;
+  }
+  return n > 0 ? sum / n : 0;
+}
+
+/**
+ * The user's height in a database's convention: the user's standing head joint height (height −
+ * HEAD_JOINT_BELOW_HEIGHT) over the database's standing head ratio; the height itself when the ratio is unknown.
+ */
+export function dbConventionHeight(height: number, headRatio: number): number {
+  const head = height - HEAD_JOINT_BELOW_HEIGHT;
+  return headRatio > 0.5 && headRatio < 1 && head > 0.3 ? head / headRatio : height;
 }
 
 /** The database's reference height: the frame-weighted mean of its subjects' heights. */

@@ -35,7 +35,7 @@ import {
   LOCO_YAW, Locomotion, type LocomotionOptions,
 } from './locomotion.ts';
 import { PROPORTIONS, resolveBody, restOffsets, restOffsetsWithLengths, restPose, restPoseFromOffsets, type ResolvedBody } from './proportions.ts';
-import { userBoneLengths } from '../retarget.ts';
+import { dbConventionHeight, userBoneLengths } from '../retarget.ts';
 import {
   DEFAULT_TORSO, SEG_CHEST, SEG_PELVIS, TORSO_PARAMS, T_BODY_YAW, T_HEAD_YAW, T_MIN_HIPS_Y, T_SPINE_LENGTH,
   T_STANDING_HEAD_Y, T_SUPPORT_X, T_SUPPORT_Z, Torso, type TorsoOptions,
@@ -116,6 +116,7 @@ export class IkSolver implements PoseSolver {
   private body: ResolvedBody = resolveBody(DEFAULT_BODY);
   private lastBody: BodyCalibration = { ...DEFAULT_BODY };
   private relLengths: Float64Array | null = null;
+  private headRatio = 0;
   private readonly userLengths = new Float64Array(JOINT_COUNT);
   private readonly off = new Float64Array(POSE_FLOATS);
   private readonly len = new Float64Array(JOINT_COUNT);
@@ -198,10 +199,10 @@ export class IkSolver implements PoseSolver {
     this.lastBody = { height: body.height, armSpan: body.armSpan };
     if (this.relLengths) {
       // Another skeleton's proportions (setProportions): its bone lengths on the table's directions.
-      const b = this.body;
-      userBoneLengths(this.relLengths, { height: b.height, armSpan: body.armSpan > 0 ? b.armSpan : 0 }, this.userLengths);
+      const b = this.body, hs = dbConventionHeight(b.height, this.headRatio);
+      userBoneLengths(this.relLengths, { height: b.height, armSpan: body.armSpan > 0 ? b.armSpan : 0 }, this.userLengths, hs);
       restOffsetsWithLengths(body, this.userLengths, this.off);
-      restPoseFromOffsets(this.off, PROPORTIONS.leftFoot[1] * b.height, this.rest);
+      restPoseFromOffsets(this.off, PROPORTIONS.leftFoot[1] * hs, this.rest);
     } else {
       restOffsets(body, this.off);
       restPose(body, this.rest);
@@ -221,10 +222,12 @@ export class IkSolver implements PoseSolver {
   /**
    * Proportions other than the table's: bone lengths as fractions of standing height (relativeBoneLengths
    * of a motion database), scaled to the calibrated body as the accentuation engine scales them
-   * (userBoneLengths), on the table's rest directions; null returns to the table. Applied at once.
+   * (userBoneLengths), on the table's rest directions, in the database's height convention when its standing
+   * head ratio is given (dbConventionHeight, as the engine scales); null returns to the table. Applied at once.
    */
-  setProportions(rel: ArrayLike<number> | null): void {
+  setProportions(rel: ArrayLike<number> | null, headRatio = 0): void {
     this.relLengths = rel ? Float64Array.from(rel) : null;
+    this.headRatio = headRatio;
     this.setBody(this.lastBody);
   }
 
