@@ -188,7 +188,8 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
   const split = opts.split ?? 'all';
   if (inputModel === 'device' && !opts.extras) throw new Error('runEvaluation: inputModel "device" needs the device extras (eval/device.ts loadDeviceExtras)');
   const { backend: _b, ...overrides } = opts.params ?? {};
-  const base: AccentParams = { ...DEFAULT_ACCENT_PARAMS, ...overrides };
+  // The ideal input's calibration is the database's own height, already in its convention: no head scaling.
+  const base: AccentParams = { ...DEFAULT_ACCENT_PARAMS, ...(inputModel === 'truth' ? { headScale: false } : {}), ...overrides };
   const maxFrames = opts.maxFramesPerSegment ?? (opts.quick ? 600 : Infinity);
   const tasks = planTasks(opts);
   const ik = (opts.makeIk ?? (() => new IkSolver()))();
@@ -275,7 +276,7 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
         }
         let solver: PoseSolver;
         if (cp === 'ik' || cp === 'ikTextbook') {
-          ik.setProportions(cp === 'ik' ? rel : null, headRatio);
+          ik.setProportions(cp === 'ik' ? rel : null, base.headScale ? headRatio : 0);
           solver = ik; // the app runs the IK on the main thread, on the current frame: no delay
         } else {
           if (!engine) { engine = engineFor(task.searched); engine.keepWindows(fold.keep); backendName = engine.backend; }
