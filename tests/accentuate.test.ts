@@ -39,7 +39,8 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     const db = load('boxing');
     // Without the foot lock: it holds a planted foot still where the captured one creeps a few millimetres, and
     // this test is about the blend reproducing the poses (tests/foot-lock.test.ts tests the lock).
-    const engine = createEngine(db, { params: { kLeft: 1, kRight: 1, footLock: false } });
+    // The subject's own META height, the database's convention: no head-to-head scaling (headScale is for the app's).
+    const engine = createEngine(db, { params: { kLeft: 1, kRight: 1, footLock: false, headScale: false } });
     const clip = 0;
     const c = db.meta.clips[clip];
     // Only this clip's subject searchable (boxing has two boxers): the bones are then the subject's own
@@ -142,7 +143,7 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
 
   it('a held-out subject lends the engine neither windows nor body proportions', () => {
     const db = load('basketball');
-    const engine = createEngine(db);
+    const engine = createEngine(db, { params: { headScale: false } }); // heights in the database's own convention
     // Keep subject 1's windows only (102): the bones must then have subject 1's proportions.
     const keep = new Uint8Array(db.windows);
     for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === 1 ? 1 : 0;
@@ -171,7 +172,7 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     const chain = [J.leftShoulder, J.leftUpperArm, J.leftLowerArm, J.leftHand, J.rightShoulder, J.rightUpperArm, J.rightLowerArm, J.rightHand];
     const boneLength = (j: number) => { const p = PARENTS[j]; return Math.hypot(out[3 * j] - out[3 * p], out[3 * j + 1] - out[3 * p + 1], out[3 * j + 2] - out[3 * p + 2]); };
     const reach = (armSpan: number) => {
-      const engine = createEngine(db);
+      const engine = createEngine(db, { params: { headScale: false } }); // the database's own height convention
       engine.excludeClip(0);
       engine.setBody({ height, armSpan });
       for (let f = 0; f < 40; f++) { clipInputFrame(db, 0, f, input); engine.solve(input, out); }
