@@ -96,7 +96,8 @@ def build_all(source: Path, out: Path, cfg: BuildConfig, catalogue_path: Path = 
             log(f"{spec.name}: no trials present ({len(spec.missing)} missing), nothing to build")
             results.append((spec, []))
             continue
-        log(f"{spec.name}: {len(spec.trials)} trial(s), {len(spec.missing)} missing")
+        floor = "" if spec.floor == "median" else f", floor from the frames a foot stands on it ({spec.floor}, ingest/floor.py)"
+        log(f"{spec.name}: {len(spec.trials)} trial(s), {len(spec.missing)} missing{floor}")
         trials = []
         for trial, path in spec.trials:
             try:

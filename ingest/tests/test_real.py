@@ -208,4 +208,5 @@ def test_the_climbing_ladder_is_measured_from_both_climbers(real_build):
     (entry,) = [e for e in idx["databases"] if e["name"] == "climbing"]
     assert entry["ladder"] == {k: v for k, v in lad.items() if k not in ("clips", "skipped")}
     assert re.search(r"^ladder climbing: rungs every 0\.2\d\d m", log, re.M)
+    assert re.search(r"^climbing: 2 trial\(s\), 5 missing, floor from the frames a foot stands on it", log, re.M)
     assert all("ladder" not in db(out, n).meta for n in ("basketball", "boxing", "running"))
