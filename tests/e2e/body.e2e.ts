@@ -243,10 +243,11 @@ describe('a VRM in the headset (IWER Quest 3)', () => {
     for (const kind of ['skeleton', 'body', 'vrm'] as const) {
       await pressPanelItem(xr, `body:${kind}`);
       await setDevice(xr, { head: [0, 1.6, 0], headQ: ID, left: [-0.22, 1.2, -0.28], leftQ: ID, right: [0.22, 1.2, -0.28], rightQ: ID });
+      await xr.waitForFunction((k) => (window as any).__coolmoves.body().drawn === k, kind, { timeout: 60_000 });
+      await waitFor(xr, (s) => s.visible.coolmoves && s.visible.ik, 60_000);
       await frames(xr, 60); // the smoothed timings settle (time constant 20 frames)
       const b = await body(xr), s = await snapshot(xr);
       expect(b.drawn).toBe(kind);
-      expect(s.visible.coolmoves && s.visible.ik).toBe(true);
       rows.push(`${kind.padEnd(8)} body update ${b.timing.updateMs.toFixed(3)} ms · skeleton updates ${b.timing.skinning.ms.toFixed(3)} ms (${b.timing.skinning.skeletons} skeletons) · render ${b.timing.renderMs.toFixed(2)} ms · engine (Worker) ${s.latest?.engineMs?.toFixed(3)} ms · ${s.state.fps.toFixed(1)} fps`);
     }
     console.log(`per frame, IWER Quest 3 stereo 640×360, SwiftShader, both avatars + mirror copies:\n${rows.join('\n')}`);
