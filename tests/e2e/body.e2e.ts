@@ -55,7 +55,9 @@ async function clickPanel(p: Page, id: string): Promise<void> {
   await p.mouse.click(it.screen[0], it.screen[1]);
 }
 
+/** The screenshots in docs/img/ come from this suite: UPDATE_DOCS_IMG=1 npm run test:e2e refreshes them. */
 function docShot(name: string, file: string): void {
+  if (process.env.UPDATE_DOCS_IMG !== '1') return;
   mkdirSync(join(ROOT, 'docs', 'img'), { recursive: true });
   copyFileSync(join(SHOTS, `${name}.png`), join(ROOT, 'docs', 'img', file));
 }
