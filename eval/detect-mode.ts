@@ -38,7 +38,9 @@ export function detectMain(o: CliOptions, command: string): number {
       const merged = existsSync(results) ? { ...JSON.parse(readFileSync(results, 'utf8')), ...section } : section;
       writeFileSync(results, json(merged));
       writeFileSync(join(out, 'detection.md'), markdown(detection, fallback, command));
-      console.log(`\nwrote ${results}, ${join(out, 'detection.md')}`);
+      // Its own file too: a later 4.1 run rewrites results.json without these sections.
+      writeFileSync(join(out, 'detection.json'), json(section));
+      console.log(`\nwrote ${results}, ${join(out, 'detection.md')}, ${join(out, 'detection.json')}`);
     }
     console.log(`eval --detect: ${((performance.now() - t0) / 1000).toFixed(1)} s`);
     return 0;
