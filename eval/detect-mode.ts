@@ -4,8 +4,9 @@
 import { existsSync, mkdtempSync, readFileSync, writeFileSync, mkdirSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { ROOT, convertTrials, externalGroups, loadDatabases, type CliOptions } from './cli.ts';
-import { runDetection, type DetectionResult } from './detect.ts';
+import { ROOT, convertTrials, externalGroups, extrasLoader, loadDatabases, type CliOptions } from './cli.ts';
+import { idealRecorder, runDetection, type DetectionResult, type SegmentRecorder } from './detect.ts';
+import { DEFAULT_DEVICE, deviceRecording } from './device.ts';
 import { runFallback, type FallbackResult } from './fallback.ts';
 import { segmentFilterFor } from './split.ts';
 import type { ExternalTrials } from './runner.ts';
@@ -24,12 +25,19 @@ export function detectMain(o: CliOptions, command: string): number {
     const log = (l: string) => console.log(l);
     const segmentFilter = segmentFilterFor(o.split);
     const maxFramesPerSegment = o.quick ? 600 : undefined;
+    // The device model (eval/device.ts) unless --input truth: the device's frames and the app's calibration.
+    const extras = extrasLoader();
+    const device = { ...DEFAULT_DEVICE, rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1], filter: o.filter };
+    const record: SegmentRecorder = o.inputModel === 'truth' ? idealRecorder : (d, seg) => {
+      const r = deviceRecording(d.db, extras(d), seg, device);
+      return { rec: r, body: r.calibration.body };
+    };
     console.log(`eval --detect: Auto over ${databases.map((d) => d.activity).join(', ')}${external.length ? ` and ${external.reduce((n, x) => n + (x.trials?.length ?? 0), 0)} external trials` : ''}`);
-    const detection = runDetection({ databases, external, params: o.params, segmentFilter, maxFramesPerSegment, externalOnly: !!o.trials, log });
-    const fallback = runFallback({ databases, params: o.params, segmentFilter, maxFramesPerSegment, log });
+    const detection = runDetection({ databases, external, params: o.params, segmentFilter, maxFramesPerSegment, externalOnly: !!o.trials, record, log });
+    const fallback = runFallback({ databases, params: o.params, segmentFilter, maxFramesPerSegment, record, log });
     console.log(detectionTable(detection));
     console.log(fallbackTable(fallback));
-    const section = { detection, fallback, detectCommand: command };
+    const section = { detection, fallback, detectInput: o.inputModel === 'truth' ? 'truth' : device, detectCommand: command };
     if (o.json) writeFileSync(o.json, json(section));
     if (o.write) {
       const out = o.out ?? (o.quick || o.trials || o.split !== 'all' ? mkdtempSync(join(tmpdir(), 'coolmoves-detect-')) : join(ROOT, 'docs', 'results'));
