@@ -268,13 +268,20 @@ export class DelayedSolver implements PoseSolver {
   private readonly poses: Float32Array;
   private readonly times: Float64Array;
   private count = 0;
+  /** Per slot: the foot lock's state that came with its pose (footState of the inner solver). */
+  private readonly feet: Uint8Array;
+  private shownSlot = 0;
   /** The Worker's pose before its wrist pull, for the input of this frame (rawHandCm). */
   readonly rawPose = new Float32Array(POSE_FLOATS);
 
-  constructor(private readonly inner: PoseSolver & { readonly rawPose?: Float32Array }, private readonly delayFrames = 1) {
+  constructor(private readonly inner: PoseSolver & { readonly rawPose?: Float32Array; readonly footState?: number }, private readonly delayFrames = 1) {
     this.poses = new Float32Array((delayFrames + 1) * POSE_FLOATS);
     this.times = new Float64Array(delayFrames + 1);
+    this.feet = new Uint8Array(delayFrames + 1);
   }
+
+  /** The foot-lock state of the pose shown (engine/foot-lock.ts footStateBits), when the inner solver has one. */
+  get footState(): number | undefined { return this.inner.footState === undefined ? undefined : this.feet[this.shownSlot]; }
 
   reset(): void { this.inner.reset(); this.arms.reset(); this.count = 0; }
   setBody(b: BodyCalibration): void { this.inner.setBody(b); }
@@ -285,11 +292,13 @@ export class DelayedSolver implements PoseSolver {
     this.inner.solve(input, pose);
     this.rawPose.set(this.inner.rawPose ?? pose);
     this.times[slot] = input[IN_TIME];
+    this.feet[slot] = this.inner.footState ?? 0;
     this.arms.remember(input);
     this.count++;
     // The answer shown now: the one to the input delayFrames ago (or the oldest there is).
     const back = Math.min(this.delayFrames, this.count - 1);
     const s = (this.count - 1 - back) % n;
+    this.shownSlot = s;
     this.arms.apply(this.poses.subarray(s * POSE_FLOATS, (s + 1) * POSE_FLOATS), input, out, this.times[s]);
   }
 }

@@ -5,6 +5,7 @@
 // Positions are world joint positions in metres, 63 floats per frame (skeleton.ts order); the errors
 // are reported in centimetres.
 import { J, JOINT_COUNT, LOWER_BODY, POSE_FLOATS, UPPER_BODY } from '../src/engine/skeleton.ts';
+import { FOOT_BLEND_L, FOOT_BLEND_R, FOOT_CONTACT_L, FOOT_CONTACT_R, FOOT_LOCKED_L, FOOT_LOCKED_R } from '../src/engine/foot-lock.ts';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 
 /** Frames per second of every replay (the databases' rate). */
@@ -118,6 +119,13 @@ export interface MetricSums {
   footCorrFrames: number;
   /** Frames with an output ankle or toe below the floor (BELOW_FLOOR). */
   belowFloor: number;
+  /**
+   * Foot pop: the largest per-frame move of an output ankle (m) on a frame where that foot's lock state changed
+   * (a lock, a release or the end of a blend; engine/foot-lock.ts), over the clips given their states. Merged
+   * as a maximum, not a sum; footPopEvents counts the frames looked at.
+   */
+  footPop: number;
+  footPopEvents: number;
 }
 
 export function emptySums(): MetricSums {
@@ -126,7 +134,7 @@ export function emptySums(): MetricSums {
     perJoint: new Float64Array(JOINT_COUNT),
     corrLeft: 0, corrRight: 0, corrFrames: 0, corrLeftWorld: 0, corrRightWorld: 0,
     velErr: 0, velFrames: 0, jerk: 0, gtJerk: 0, jerkFrames: 0, skate: 0, gtSkate: 0, skateCount: 0, solveMs: 0, timedFrames: 0,
-    distinct: 0, free: 0, upperFree: 0, rawHand: 0, rawFrames: 0, footCorrLeft: 0, footCorrRight: 0, footCorrFrames: 0, belowFloor: 0,
+    distinct: 0, free: 0, upperFree: 0, rawHand: 0, rawFrames: 0, footCorrLeft: 0, footCorrRight: 0, footCorrFrames: 0, belowFloor: 0, footPop: 0, footPopEvents: 0,
   };
 }
 
@@ -134,6 +142,7 @@ export function emptySums(): MetricSums {
 export function mergeSums(into: MetricSums, from: MetricSums): MetricSums {
   for (const k of Object.keys(into) as (keyof MetricSums)[]) {
     if (k === 'perJoint') continue;
+    if (k === 'footPop') { into.footPop = Math.max(into.footPop, from.footPop); continue; }
     (into[k] as number) += from[k] as number;
   }
   for (let j = 0; j < JOINT_COUNT; j++) into.perJoint[j] += from.perJoint[j];
@@ -178,6 +187,9 @@ export interface Metrics {
   footHeightCorrRight: number;
   /** Frames with an output ankle or toe below the floor. */
   footBelowFloorFrames: number;
+  /** The largest per-frame ankle move at a lock or release (cm; footPop), NaN where no lock changed. */
+  footPopCm: number;
+  footPopEvents: number;
 }
 
 const div = (a: number, b: number) => (b > 0 ? a / b : NaN);
@@ -211,6 +223,8 @@ export function finalise(s: MetricSums): Metrics {
     footHeightCorrLeft: div(s.footCorrLeft, s.footCorrFrames),
     footHeightCorrRight: div(s.footCorrRight, s.footCorrFrames),
     footBelowFloorFrames: s.belowFloor,
+    footPopCm: s.footPopEvents > 0 ? 100 * s.footPop : NaN,
+    footPopEvents: s.footPopEvents,
   };
 }
 
@@ -342,6 +356,8 @@ export interface ClipOptions {
   groups?: JointGroups;
   /** The poses before the wrist pull (frames × 63), for rawHandCm; the output itself when absent. */
   raw?: ArrayLike<number>;
+  /** Per frame, the foot lock's state of the pose shown (engine/foot-lock.ts footStateBits), for footPopCm. */
+  footStates?: ArrayLike<number>;
 }
 
 const mean = (e: Float64Array, js: readonly number[]) => {
@@ -398,9 +414,32 @@ export function clipSums(pred: ArrayLike<number>, gt: ArrayLike<number>, frames:
   const [gj] = jerkSum(gt, frames, fs, g.distinct);
   s.jerk = pj; s.gtJerk = gj; s.jerkFrames = n;
   [s.skate, s.gtSkate, s.skateCount] = footSkateSum(pred, gt, frames, fs);
+  if (opts.footStates) [s.footPop, s.footPopEvents] = footPop(pred, opts.footStates, frames);
   s.solveMs = opts.solveMs ?? 0;
   s.timedFrames = frames;
   return s;
+}
+
+/** Each foot's bits of footStateBits (engine/foot-lock.ts): contact, locked, blending. */
+const FOOT_BITS = [FOOT_CONTACT_L | FOOT_LOCKED_L | FOOT_BLEND_L, FOOT_CONTACT_R | FOOT_LOCKED_R | FOOT_BLEND_R];
+
+/**
+ * The largest per-frame move of an ankle (m, 3-D) over the frames t ≥ 1 where that foot's lock or blend state
+ * changed from frame t − 1 (a contact flag changing alone moves nothing and is not counted), and how many such
+ * foot-frames there were. The inertialization should keep this at the foot's own speed × frame time.
+ */
+export function footPop(pred: ArrayLike<number>, states: ArrayLike<number>, frames: number): [number, number] {
+  let max = 0, n = 0;
+  for (let t = 1; t < frames; t++) {
+    for (let k = 0; k < 2; k++) {
+      const m = FOOT_BITS[k] & ~(k === 0 ? FOOT_CONTACT_L : FOOT_CONTACT_R);
+      if ((states[t] & m) === (states[t - 1] & m)) continue;
+      const j = k === 0 ? J.leftFoot : J.rightFoot;
+      max = Math.max(max, jointDistance(pred, t * POSE_FLOATS, pred, (t - 1) * POSE_FLOATS, j));
+      n++;
+    }
+  }
+  return [max, n];
 }
 
 /** Population standard deviation of the values (NaN when empty). */

@@ -37,14 +37,15 @@ export function recordSegment(db: MotionDatabase, seg: Segment): Recording {
 }
 
 /** A solver that can also show its pose before the wrist pull (the engine; the app's delayed path). */
-export type RawPoseSolver = PoseSolver & { readonly rawPose?: Float32Array };
+export type RawPoseSolver = PoseSolver & { readonly rawPose?: Float32Array; readonly footState?: number };
 
 /**
  * Runs the solver over a recording from a reset; returns the outputs, the poses before the wrist pull
  * (the outputs for a solver that has none) and the total solve() time (ms).
  */
-export function solveRecording(solver: RawPoseSolver, rec: Recording, out: Float32Array = new Float32Array(rec.frames * POSE_FLOATS), raw: Float32Array = new Float32Array(rec.frames * POSE_FLOATS)): { poses: Float32Array; raw: Float32Array; ms: number } {
+export function solveRecording(solver: RawPoseSolver, rec: Recording, out: Float32Array = new Float32Array(rec.frames * POSE_FLOATS), raw: Float32Array = new Float32Array(rec.frames * POSE_FLOATS)): { poses: Float32Array; raw: Float32Array; ms: number; footStates: Uint8Array | null } {
   solver.reset();
+  const footStates = solver.footState === undefined ? null : new Uint8Array(rec.frames);
   let ms = 0;
   for (let t = 0; t < rec.frames; t++) {
     const input = rec.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS);
@@ -53,15 +54,16 @@ export function solveRecording(solver: RawPoseSolver, rec: Recording, out: Float
     solver.solve(input, pose);
     ms += performance.now() - t0;
     raw.set(solver.rawPose ?? pose, t * POSE_FLOATS);
+    if (footStates) footStates[t] = solver.footState ?? 0;
   }
-  return { poses: out, raw, ms };
+  return { poses: out, raw, ms, footStates };
 }
 
 /** Replays a recording through the solver and scores it, frames [from, to) (default all). */
 export function scoreRecording(solver: RawPoseSolver, rec: Recording, groups?: JointGroups, ranges?: readonly (readonly [number, number])[]): MetricSums[] {
-  const { poses, raw, ms } = solveRecording(solver, rec);
+  const { poses, raw, ms, footStates } = solveRecording(solver, rec);
   return (ranges ?? [[0, rec.frames]]).map(([a, b]) => {
     const P = POSE_FLOATS;
-    return clipSums(poses.subarray(a * P, b * P), rec.truth.subarray(a * P, b * P), b - a, { solveMs: (ms * (b - a)) / Math.max(1, rec.frames), fs: rec.rate ?? 90, groups, raw: raw.subarray(a * P, b * P) });
+    return clipSums(poses.subarray(a * P, b * P), rec.truth.subarray(a * P, b * P), b - a, { solveMs: (ms * (b - a)) / Math.max(1, rec.frames), fs: rec.rate ?? 90, groups, raw: raw.subarray(a * P, b * P), footStates: footStates?.subarray(a, b) });
   });
 }

@@ -1,9 +1,10 @@
 // The evaluation metrics on synthetic cases with known answers.
 import { describe, expect, it } from 'vitest';
 import {
-  axisMeanCorrelation, clipSums, emptySums, finalise, jerkSum, footSkateSum, mergeSums, pearson, standardDeviation, velocityErrorSum,
+  axisMeanCorrelation, clipSums, emptySums, finalise, jerkSum, footPop, footSkateSum, mergeSums, pearson, standardDeviation, velocityErrorSum,
 } from '../eval/metrics.ts';
 import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
+import { FOOT_BLEND_L, FOOT_CONTACT_L, FOOT_LOCKED_L } from '../src/engine/foot-lock.ts';
 
 /** frames × 63 poses: joint j at (0.1·j + f(t)·(1 + 0.1·j), 1 + 0.2·sin(0.3t + j), 0.01·j·t) — varied, smooth motion. */
 function motion(frames: number, f: (t: number) => number = (t) => 0.3 * Math.sin(2 * t)): Float64Array {
@@ -161,6 +162,22 @@ describe('foot skate', () => {
     for (let k = 0; k < 180; k++) for (const j of [J.leftFoot, J.rightFoot]) gt[k * POSE_FLOATS + 3 * j + 1] = 0.4; // a jump
     expect(footSkateSum(pred, gt, 180)[2]).toBe(0);
     expect(finalise(clipSums(pred, gt, 180)).footSkateCmS).toBeNaN();
+  });
+});
+
+describe('foot pop', () => {
+  it('the largest ankle step on a frame where that foot locks, releases or ends a blend; contact alone and other frames do not count; merged as a maximum', () => {
+    const F = 6, p = new Float32Array(F * POSE_FLOATS);
+    const steps = [0, 0.01, 0.05, 0.01, 0.03, 0.002]; // the left ankle's move into each frame (m)
+    let x = 0;
+    for (let t = 0; t < F; t++) { x += steps[t]; p[t * POSE_FLOATS + 3 * J.leftFoot] = x; p[t * POSE_FLOATS + 3 * J.rightFoot] = 0.5 * t; }
+    // Left: contact at 1 (not counted), lock (+blend) at 3, blend ends at 4; right never changes.
+    const L = FOOT_CONTACT_L, LB = FOOT_CONTACT_L | FOOT_LOCKED_L | FOOT_BLEND_L, LK = FOOT_CONTACT_L | FOOT_LOCKED_L;
+    const states = [0, L, L, LB, LK, LK];
+    expect(footPop(p, states, F)).toEqual([expect.closeTo(0.03, 6), 2]); // frames 3 (0.01) and 4 (0.03), not the 0.05 at 2
+    const a = clipSums(p, p, F, { footStates: states }), b = clipSums(p, p, F, { footStates: [0, 0, 0, 0, 0, LB] });
+    expect(finalise(mergeSums(mergeSums(emptySums(), a), b)).footPopCm).toBeCloseTo(3, 4);
+    expect(finalise(clipSums(p, p, F)).footPopCm).toBeNaN(); // a solver without a foot lock
   });
 });
 

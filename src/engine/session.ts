@@ -6,6 +6,7 @@ import type { SearchBackend } from './search/index-types.ts';
 import { buildIndex, DEFAULT_BACKEND, subsetFeatures } from './search/build.ts';
 import { Accentuator, type AccentParams } from './accentuate.ts';
 import { IkSolver } from './ik/index.ts';
+import { footStateBits } from './foot-lock.ts';
 
 export type SessionParams = Partial<AccentParams> & { backend?: string };
 
@@ -18,6 +19,8 @@ export interface EngineSession extends PoseSolver {
   readonly buildMs: number;
   /** The last frame's global match weight. */
   readonly matchWeight: number;
+  /** The foot lock's state after the last frame (foot-lock.ts footStateBits). */
+  readonly footState: number;
   /** The last frame's pose before the wrists were pulled onto the tracked hands. */
   readonly rawPose: Float32Array;
   setParams(p: SessionParams): void;
@@ -76,6 +79,7 @@ export function createEngine(db: MotionDatabase, opts: { params?: SessionParams;
     get backend() { return acc.backend; },
     get buildMs() { return buildMs; },
     get matchWeight() { return acc.matchWeight; },
+    get footState() { return footStateBits(acc.footLock); },
     get rawPose() { return acc.unpulled; },
     reset: () => acc.reset(),
     setBody: (b: BodyCalibration) => acc.setBody(b),
