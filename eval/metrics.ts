@@ -120,11 +120,14 @@ export interface MetricSums {
   /** Frames with an output ankle or toe below the floor (BELOW_FLOOR). */
   belowFloor: number;
   /**
-   * Foot pop: the largest per-frame move of an output ankle (m) on a frame where that foot's lock state changed
-   * (a lock, a release or the end of a blend; engine/foot-lock.ts), over the clips given their states. Merged
-   * as a maximum, not a sum; footPopEvents counts the frames looked at.
+   * Foot pop: on the frames where a foot's lock state changed (a lock, a release or the end of a blend;
+   * engine/foot-lock.ts), the largest jump of its output ankle (m): how far this frame's step differs from the
+   * frame before's (|Δp_t − Δp_{t−1}|), so a foot that simply keeps moving does not count, one that is yanked
+   * does. footEventStep is the largest plain step |Δp_t| on those frames. Both merged as maxima, not sums;
+   * footPopEvents counts the foot-frames looked at.
    */
   footPop: number;
+  footEventStep: number;
   footPopEvents: number;
 }
 
@@ -134,7 +137,7 @@ export function emptySums(): MetricSums {
     perJoint: new Float64Array(JOINT_COUNT),
     corrLeft: 0, corrRight: 0, corrFrames: 0, corrLeftWorld: 0, corrRightWorld: 0,
     velErr: 0, velFrames: 0, jerk: 0, gtJerk: 0, jerkFrames: 0, skate: 0, gtSkate: 0, skateCount: 0, solveMs: 0, timedFrames: 0,
-    distinct: 0, free: 0, upperFree: 0, rawHand: 0, rawFrames: 0, footCorrLeft: 0, footCorrRight: 0, footCorrFrames: 0, belowFloor: 0, footPop: 0, footPopEvents: 0,
+    distinct: 0, free: 0, upperFree: 0, rawHand: 0, rawFrames: 0, footCorrLeft: 0, footCorrRight: 0, footCorrFrames: 0, belowFloor: 0, footPop: 0, footEventStep: 0, footPopEvents: 0,
   };
 }
 
@@ -142,7 +145,7 @@ export function emptySums(): MetricSums {
 export function mergeSums(into: MetricSums, from: MetricSums): MetricSums {
   for (const k of Object.keys(into) as (keyof MetricSums)[]) {
     if (k === 'perJoint') continue;
-    if (k === 'footPop') { into.footPop = Math.max(into.footPop, from.footPop); continue; }
+    if (k === 'footPop' || k === 'footEventStep') { into[k] = Math.max(into[k], from[k]); continue; }
     (into[k] as number) += from[k] as number;
   }
   for (let j = 0; j < JOINT_COUNT; j++) into.perJoint[j] += from.perJoint[j];
@@ -187,8 +190,10 @@ export interface Metrics {
   footHeightCorrRight: number;
   /** Frames with an output ankle or toe below the floor. */
   footBelowFloorFrames: number;
-  /** The largest per-frame ankle move at a lock or release (cm; footPop), NaN where no lock changed. */
+  /** The largest jump of an ankle at a lock or release (cm; footPop), NaN where no lock changed. */
   footPopCm: number;
+  /** The largest plain per-frame ankle step on those frames (cm). */
+  footEventStepCm: number;
   footPopEvents: number;
 }
 
@@ -224,6 +229,7 @@ export function finalise(s: MetricSums): Metrics {
     footHeightCorrRight: div(s.footCorrRight, s.footCorrFrames),
     footBelowFloorFrames: s.belowFloor,
     footPopCm: s.footPopEvents > 0 ? 100 * s.footPop : NaN,
+    footEventStepCm: s.footPopEvents > 0 ? 100 * s.footEventStep : NaN,
     footPopEvents: s.footPopEvents,
   };
 }
@@ -414,7 +420,7 @@ export function clipSums(pred: ArrayLike<number>, gt: ArrayLike<number>, frames:
   const [gj] = jerkSum(gt, frames, fs, g.distinct);
   s.jerk = pj; s.gtJerk = gj; s.jerkFrames = n;
   [s.skate, s.gtSkate, s.skateCount] = footSkateSum(pred, gt, frames, fs);
-  if (opts.footStates) [s.footPop, s.footPopEvents] = footPop(pred, opts.footStates, frames);
+  if (opts.footStates) [s.footPop, s.footEventStep, s.footPopEvents] = footPop(pred, opts.footStates, frames);
   s.solveMs = opts.solveMs ?? 0;
   s.timedFrames = frames;
   return s;
@@ -424,22 +430,25 @@ export function clipSums(pred: ArrayLike<number>, gt: ArrayLike<number>, frames:
 const FOOT_BITS = [FOOT_CONTACT_L | FOOT_LOCKED_L | FOOT_BLEND_L, FOOT_CONTACT_R | FOOT_LOCKED_R | FOOT_BLEND_R];
 
 /**
- * The largest per-frame move of an ankle (m, 3-D) over the frames t ≥ 1 where that foot's lock or blend state
- * changed from frame t − 1 (a contact flag changing alone moves nothing and is not counted), and how many such
- * foot-frames there were. The inertialization should keep this at the foot's own speed × frame time.
+ * Over the frames t ≥ 2 where a foot's lock or blend state changed from frame t − 1 (a contact flag changing
+ * alone moves nothing and is not counted): the largest change of that ankle's per-frame step,
+ * |p_t − 2p_{t−1} + p_{t−2}| (m, 3-D: a jump beyond the foot's own motion), the largest plain step |p_t − p_{t−1}|,
+ * and how many such foot-frames there were. Inertialization keeps the first near the foot's acceleration × dt².
  */
-export function footPop(pred: ArrayLike<number>, states: ArrayLike<number>, frames: number): [number, number] {
-  let max = 0, n = 0;
-  for (let t = 1; t < frames; t++) {
+export function footPop(pred: ArrayLike<number>, states: ArrayLike<number>, frames: number): [number, number, number] {
+  let pop = 0, step = 0, n = 0;
+  for (let t = 2; t < frames; t++) {
     for (let k = 0; k < 2; k++) {
       const m = FOOT_BITS[k] & ~(k === 0 ? FOOT_CONTACT_L : FOOT_CONTACT_R);
       if ((states[t] & m) === (states[t - 1] & m)) continue;
-      const j = k === 0 ? J.leftFoot : J.rightFoot;
-      max = Math.max(max, jointDistance(pred, t * POSE_FLOATS, pred, (t - 1) * POSE_FLOATS, j));
+      const i = 3 * (k === 0 ? J.leftFoot : J.rightFoot), a = t * POSE_FLOATS + i, b = a - POSE_FLOATS, c = b - POSE_FLOATS;
+      const x = pred[a] - 2 * pred[b] + pred[c], y = pred[a + 1] - 2 * pred[b + 1] + pred[c + 1], z = pred[a + 2] - 2 * pred[b + 2] + pred[c + 2];
+      pop = Math.max(pop, Math.sqrt(x * x + y * y + z * z));
+      step = Math.max(step, jointDistance(pred, t * POSE_FLOATS, pred, (t - 1) * POSE_FLOATS, i / 3));
       n++;
     }
   }
-  return [max, n];
+  return [pop, step, n];
 }
 
 /** Population standard deviation of the values (NaN when empty). */

@@ -166,17 +166,20 @@ describe('foot skate', () => {
 });
 
 describe('foot pop', () => {
-  it('the largest ankle step on a frame where that foot locks, releases or ends a blend; contact alone and other frames do not count; merged as a maximum', () => {
-    const F = 6, p = new Float32Array(F * POSE_FLOATS);
-    const steps = [0, 0.01, 0.05, 0.01, 0.03, 0.002]; // the left ankle's move into each frame (m)
+  it('the largest change of an ankle\'s step on a frame where that foot locks, releases or ends a blend; contact alone and other frames do not count; merged as a maximum', () => {
+    const F = 7, p = new Float32Array(F * POSE_FLOATS);
+    const steps = [0, 0.01, 0.01, 0.06, 0.01, 0.04, 0.04]; // the left ankle's move into each frame (m)
     let x = 0;
     for (let t = 0; t < F; t++) { x += steps[t]; p[t * POSE_FLOATS + 3 * J.leftFoot] = x; p[t * POSE_FLOATS + 3 * J.rightFoot] = 0.5 * t; }
-    // Left: contact at 1 (not counted), lock (+blend) at 3, blend ends at 4; right never changes.
+    // Left: contact at 1 (not counted), a jump at 3 (not an event: not counted), lock (+blend) at 4, blend ends at 6.
     const L = FOOT_CONTACT_L, LB = FOOT_CONTACT_L | FOOT_LOCKED_L | FOOT_BLEND_L, LK = FOOT_CONTACT_L | FOOT_LOCKED_L;
-    const states = [0, L, L, LB, LK, LK];
-    expect(footPop(p, states, F)).toEqual([expect.closeTo(0.03, 6), 2]); // frames 3 (0.01) and 4 (0.03), not the 0.05 at 2
-    const a = clipSums(p, p, F, { footStates: states }), b = clipSums(p, p, F, { footStates: [0, 0, 0, 0, 0, LB] });
-    expect(finalise(mergeSums(mergeSums(emptySums(), a), b)).footPopCm).toBeCloseTo(3, 4);
+    const states = [0, L, L, L, LB, LB, LK];
+    const [pop, step, n] = footPop(p, states, F);
+    expect(n).toBe(2); // frames 4 and 6
+    expect(pop).toBeCloseTo(0.05, 6); // frame 4: 0.01 after 0.06; frame 6: 0.04 after 0.04 is no jump
+    expect(step).toBeCloseTo(0.04, 6);
+    const a = clipSums(p, p, F, { footStates: states }), b = clipSums(p, p, F, { footStates: [0, 0, 0, 0, 0, 0, LB] });
+    expect(finalise(mergeSums(mergeSums(emptySums(), a), b)).footPopCm).toBeCloseTo(5, 4); // the maximum, not a sum
     expect(finalise(clipSums(p, p, F)).footPopCm).toBeNaN(); // a solver without a foot lock
   });
 });

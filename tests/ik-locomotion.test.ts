@@ -113,6 +113,35 @@ describe('IK locomotion', () => {
     for (const j of [J.leftFoot, J.rightFoot]) expect(Math.abs(out[3 * j + 2] + 6)).toBeLessThan(0.4);
   });
 
+  it('walking, a foot that is not stepping keeps its toes planted on average; its ankle rolls with the heel lift', () => {
+    // The IK's foot skate in the evaluation (46–62 cm/s while the truth's feet are planted) is its steps not
+    // falling on the truth's stances, not planted feet sliding: between its own steps a foot stays put.
+    const s = new IkSolver();
+    let prev: number[] | null = null, toeMove = 0, toeSum = 0, ankleSum = 0, planted = 0, wasL = true, wasR = true;
+    run(s, 0, 8, (t) => [0.04 * Math.sin(t * 6), HEAD_Y + 0.02 * Math.sin(t * 12), -1.0 * Math.min(t, 6)], () => 0, (out) => {
+      const cur = [...jp(out, J.leftToes), ...jp(out, J.rightToes), ...jp(out, J.leftFoot), ...jp(out, J.rightFoot)];
+      const L = s.state.leftStepping, R = s.state.rightStepping;
+      if (prev) for (const [side, still] of [[0, !L && !wasL], [1, !R && !wasR]] as const) {
+        if (!still) continue;
+        planted++;
+        const d = Math.hypot(cur[3 * side] - prev[3 * side], cur[3 * side + 2] - prev[3 * side + 2]);
+        toeMove = Math.max(toeMove, d); toeSum += d;
+        ankleSum += Math.hypot(cur[6 + 3 * side] - prev[6 + 3 * side], cur[6 + 3 * side + 2] - prev[6 + 3 * side + 2]);
+      }
+      prev = cur; wasL = L; wasR = R;
+    });
+    expect(s.state.steps).toBeGreaterThan(8);
+    expect(planted).toBeGreaterThan(500);
+    // Mean speeds while planted: the toes hold (they slide only in the frames where the leg cannot reach the
+    // planted ankle and drags it), the ankle a little more (the heel rolling about the toes).
+    const toeCmS = (100 * toeSum * HZ) / planted, ankleCmS = (100 * ankleSum * HZ) / planted;
+    console.log(`IK planted feet while walking: toes ${toeCmS.toFixed(2)} cm/s mean (max ${(toeMove * HZ * 100).toFixed(1)} cm/s), ankles ${ankleCmS.toFixed(2)} cm/s over ${planted} foot-frames`);
+    expect(toeCmS).toBeLessThan(2);
+    // Measured 15 cm/s with this 2 cm head bob: the heel lift (plantFeet) rolls the ankle about the toes, and
+    // the evaluation's skate metric, on the ankles, counts that roll (docs/evaluation.md, "Foot lock").
+    expect(ankleCmS).toBeLessThan(20);
+  });
+
   it('the feet are placed 0.3 m apart', () => {
     const s = new IkSolver();
     let out = run(s, 0, 0.5, () => [0, HEAD_Y, 0]);
