@@ -65,7 +65,7 @@ export interface FootLockParams {
 
 export const DEFAULT_FOOT_LOCK: FootLockParams = {
   footLock: true, footLeash: false, footContactToes: false, footLockOn: 0.6, footLockOff: 0.4, footReleaseDistance: 0.1, footBlendSeconds: 0.2,
-  footMaxHipDrop: 0.03, footLockSpeed: 3, footLockTravel: 0.015, footLockPull: 0, footReleaseSpeed: 5, footReleaseTurn: 3,
+  footMaxHipDrop: 0.03, footLockSpeed: 0.3, footLockTravel: 0.015, footLockPull: 0, footReleaseSpeed: 5, footReleaseTurn: 3,
 };
 
 /** Inputs the caller fills before apply(): time step (s), the head's horizontal speed (m/s), its yaw (rad), the

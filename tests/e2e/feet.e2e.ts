@@ -15,8 +15,8 @@ const log = new ErrorLog();
 beforeAll(async () => {
   browser = await launch();
   context = await browser.newContext({ viewport: VIEWPORT });
-  page = await openPage(context, `${inject('baseURL')}?emulate=1&aa=0&db=walk-normal`, log, 'feet');
-  await waitFor(page, (s) => s.engine?.state === 'ready' && s.database === 'walk-normal');
+  page = await openPage(context, `${inject('baseURL')}?emulate=1&aa=0&db=boxing`, log, 'feet');
+  await waitFor(page, (s) => s.engine?.state === 'ready' && s.database === 'boxing');
   await enterVr(page);
   await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.2, 0.95, -0.05], leftQ: ID, right: [0.2, 0.95, -0.05], rightQ: ID });
   await frames(page, 5);
