@@ -143,7 +143,7 @@ describe('foot lock on synthetic stances', () => {
   it('the hips drop, at most footMaxHipDrop, when the body moves away from a locked foot further than the leg reaches', () => {
     // 25 cm sideways in half a second: a straight leg reaches 7 cm sideways at the pose's hip height, 25 cm would
     // need the hips 3.6 cm lower.
-    const rise = (t: number, m: number[]) => { m[0] = Math.min(0.25, t * 0.5); m[1] = 0; m[2] = 0; };
+    const rise = (t: number, m: number[]) => { m[0] = Math.min(0.25, Math.max(0, t - 0.2) * 0.5); m[1] = 0; m[2] = 0; }; // locks standing, then moves
     const fl = new FootLock();
     const p = { ...DEFAULT_FOOT_LOCK, footReleaseDistance: 0.3, footLockPull: 0 };
     const m = [0, 0, 0];
