@@ -1,6 +1,7 @@
 // The evaluation's device model (eval/device.ts): the app's conversion inverted and re-applied, seeded
 // noise, the display rate, the Worker's delay and the arm re-solve, the app's calibration.
-import { join } from 'node:path';
+import { existsSync } from 'node:fs';
+import { join, resolve } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { createInputFrame, IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_QUAT, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS } from '../src/engine/types.ts';
 import { eyesFromHeadJoint, gripFromWrist, HandSource, writeHand, writeHead, type PoseLike } from '../src/engine/xr-input.ts';
@@ -45,7 +46,10 @@ describe('device model: the app\'s offsets inverted', () => {
   });
 });
 
-describe('device model on a shipped database (ingest/device.py extras)', () => {
+// The device model re-reads the source BVH (wrist orientations, T-pose frames): where the raw mocap is not
+// beside the repository (a CI clone elsewhere; it is never committed), these tests cannot run, as in pytest.
+const MOCAP = resolve(ROOT, '..', 'shared', 'mocap');
+describe.skipIf(!existsSync(MOCAP))('device model on a shipped database (ingest/device.py extras)', () => {
   const d = loadDatabase(join(ROOT, 'public', 'motiondb', 'boxing.cmdb'));
   const extras = loadDeviceExtras(ROOT, d.file!);
   const seg = { clip: 0, start: 100, end: 400 };

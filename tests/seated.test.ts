@@ -81,8 +81,8 @@ describe('seated mapping', () => {
     const db = readMotionDatabase(readFileSync(dbFile));
     const clip = 0, c = db.meta.clips[clip];
     const subjectH = db.meta.subjects[c.subject].height;
-    const drop = 0.45; // the user sits: head and hands 0.45 m lower than in the capture
-    const run = (seated: boolean) => {
+    // The user sits: head and hands 0.45 m lower than in the capture (drop); the standing reference replays the clip as captured.
+    const run = (seated: boolean, drop = 0.45) => {
       const engine = createEngine(db);
       engine.setBody({ height: subjectH, armSpan: 0 });
       engine.excludeClip(clip);
@@ -107,12 +107,15 @@ describe('seated mapping', () => {
       }
       return { headYs, lowest, speed: engine.accentuator.matchSpeed };
     };
-    const seated = run(true), plain = run(false);
+    const seated = run(true), plain = run(false), standing = run(false, 0);
     const standHead = PROPORTIONS.head[1] * subjectH;
     for (const y of seated.headYs) expect(Math.abs(y - standHead)).toBeLessThan(0.1);
     for (const y of seated.lowest) expect(y).toBeGreaterThan(-1e-3); // never below the floor
-    // Some foot is on (within 5 cm of) the floor on most frames: the legs stand, not dangle.
-    expect(seated.lowest.filter((y) => y < 0.05).length / seated.lowest.length).toBeGreaterThan(0.8);
+    // A foot is on (within 5 cm of) the floor as often as when the same clip is replayed standing: the legs
+    // stand and run, not dangle (a run has flight phases, so the reference is the standing replay, not 100 %).
+    const grounded = (r: { lowest: number[] }) => r.lowest.filter((y) => y < 0.05).length / r.lowest.length;
+    expect(grounded(standing)).toBeGreaterThan(0.5);
+    expect(grounded(seated)).toBeGreaterThan(grounded(standing) - 0.05);
     expect(seated.speed).toBeGreaterThan(1); // the matched running clips travel
     // Without the mapping the avatar's head stays at the seated height.
     for (const y of plain.headYs) expect(y).toBeLessThan(standHead - 0.3);

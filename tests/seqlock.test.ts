@@ -76,7 +76,8 @@ describe('seqlock', () => {
   it('a reader never gets a torn record while another thread writes 1e6 of them', async () => {
     const r = await stress(false, (lock, _b, out) => lock.read(out));
     expect(r.bad).toBe(0);
-    expect(r.reads).toBeGreaterThan(10_000); // the reads really overlapped the writes
+    // The reads really overlapped the writes (how many depends on the scheduler: 7,000–60,000 seen here).
+    expect(r.reads).toBeGreaterThan(1_000);
     // The final record is whole and the last one written.
     const lock = new Seqlock(new SharedArrayBuffer(seqlockBytes(FLOATS)), FLOATS);
     expect(lock.read(new Float64Array(FLOATS))).toBe(0); // nothing written yet
