@@ -51,7 +51,8 @@ describe('device model: the app\'s offsets inverted', () => {
 const MOCAP = resolve(ROOT, '..', 'shared', 'mocap');
 describe.skipIf(!existsSync(MOCAP))('device model on a shipped database (ingest/device.py extras)', () => {
   const d = loadDatabase(join(ROOT, 'public', 'motiondb', 'boxing.cmdb'));
-  const extras = loadDeviceExtras(ROOT, d.file!);
+  // (A skipped suite is still collected: load only where the source is there.)
+  const extras = existsSync(MOCAP) ? loadDeviceExtras(ROOT, d.file!) : (null as unknown as ReturnType<typeof loadDeviceExtras>);
   const seg = { clip: 0, start: 100, end: 400 };
 
   it('without noise at 90 Hz the engine sees the mocap head and wrists (float32), with noise they move by ~σ', () => {
