@@ -52,7 +52,8 @@ export interface PanelHit {
   distance: number;
 }
 
-const PX_W = 800, PX_H = 1440;
+// Tall enough for every row (activities, styles, avatars, section-5 controls, Feet, Recording, Body) and the status lines.
+const PX_W = 800, PX_H = 1680;
 const STYLE_COLS = 3;
 export const HOVER_COLORS: Record<PanelHand, string> = { left: '#4fd6ff', right: '#ffd54f', mouse: '#ff9de2' };
 

@@ -52,6 +52,11 @@ async function clickPanel(p: Page, id: string): Promise<void> {
   const items = await p.evaluate(() => (window as any).__coolmoves.panelItems());
   const it = items.find((i: any) => i.id === id);
   if (!it) throw new Error(`no panel item ${id}`);
+  const vp = p.viewportSize()!;
+  if (!(it.screen[0] > 0 && it.screen[0] < vp.width && it.screen[1] > 0 && it.screen[1] < vp.height)) throw new Error(`panel item ${id} is off screen at ${it.screen}`);
+  // The mouse must really be over the item (an item laid out below the canvas's edge would not be).
+  await p.mouse.move(it.screen[0], it.screen[1]);
+  await p.waitForFunction((id) => (window as any).__coolmoves.snapshot().hover.mouse === id, id, { timeout: 10_000 });
   await p.mouse.click(it.screen[0], it.screen[1]);
 }
 
@@ -64,7 +69,8 @@ function docShot(name: string, file: string): void {
 
 beforeAll(async () => {
   browser = await launch();
-  context = await browser.newContext({ viewport: VIEWPORT });
+  // Taller than the suite's default: the whole panel, down to its Body row, must be on screen.
+  context = await browser.newContext({ viewport: { width: VIEWPORT.width, height: 720 } });
 });
 
 afterAll(async () => { await browser?.close(); });

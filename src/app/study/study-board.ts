@@ -1,7 +1,7 @@
 // The study's screens on the in-headset panel (Panel.setContent): large type, a visible block timer,
 // big answer buttons for ray + trigger or pinch. It only draws what the study mode gives it; it never
 // knows which condition is running, so it cannot show it.
-import { HOVER_COLORS, roundRect, wrap, type PanelContent, type PanelHand, type PanelItem } from '../panel.ts';
+import { HOVER_COLORS, PANEL_PIXELS, roundRect, wrap, type PanelContent, type PanelHand, type PanelItem } from '../panel.ts';
 
 export interface BoardButton { id: string; label: string; enabled?: boolean; active?: boolean }
 
@@ -30,7 +30,7 @@ export class StudyBoard implements PanelContent {
   layout(): PanelItem[] {
     const v = this.view;
     const ctx = this.measure ??= document.createElement('canvas').getContext('2d')!;
-    const W = 800 - 2 * M;
+    const W = PANEL_PIXELS.width - 2 * M;
     const items: PanelItem[] = [];
     ctx.font = '30px sans-serif';
     this.bodyLines = v.body.flatMap((p) => wrap(ctx, p, W));
@@ -47,7 +47,7 @@ export class StudyBoard implements PanelContent {
     }
     const n = v.actions.length;
     if (n) {
-      const gap = 20, w = (W - gap * (n - 1)) / n, h = 96, ay = Math.max(y + 20, 1280 - 90 - h);
+      const gap = 20, w = (W - gap * (n - 1)) / n, h = 96, ay = Math.max(y + 20, PANEL_PIXELS.height - 90 - h);
       v.actions.forEach((a, i) => items.push({ id: a.id, label: a.label, x: M + i * (w + gap), y: ay, w, h, kind: 'button', active: !!a.active, enabled: a.enabled ?? true }));
     }
     return items;
