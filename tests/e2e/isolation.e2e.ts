@@ -28,7 +28,8 @@ async function probe(url: string, app: boolean): Promise<{ isolated: boolean; ex
     const page = await openPage(context, url, log, 'isolation');
     await page.waitForFunction(() => (window as any).__coolmoves.snapshot().engine?.state === 'ready', null, { timeout: 30_000 });
     const r = await page.evaluate(() => ({ isolated: crossOriginIsolated, exchange: (window as any).__coolmoves.snapshot().engine?.exchange }));
-    expect(log.errors).toEqual([]);
+    // The relay is shared by the suite's files, and two of them restart it on purpose: its handshake errors are not this test's.
+    expect(log.errors.filter((e) => !/WebSocket connection to .*\/relay/.test(e))).toEqual([]);
     return r;
   } finally { await context.close(); }
 }

@@ -33,6 +33,7 @@ describe('study console through the relay', () => {
     desk = await openPage(await browser.newContext({ viewport: VIEWPORT }), `${inject('baseURL')}?console=${code}&aa=0`, log, 'console');
     await desk.waitForFunction(() => (window as any).__coolmoves.console()?.participant === 'P3', null, { timeout: 30_000 });
     await pressPanelItem(headset, 'study:continue');
+    await waitFor(headset, () => (window as any).__coolmoves.study().kind === 'block', 20_000);
     await pressPanelItem(headset, 'study:start');
     await waitFor(headset, () => (window as any).__coolmoves.study().canContinue === true, 30_000);
     // Cut the relay for 15 s as the block ends: the block's end, the step change and three answers are
@@ -42,6 +43,7 @@ describe('study console through the relay', () => {
       expect(r.ok).toBe(true);
       await waitFor(headset, (s) => s.relay?.state !== 'open', 10_000);
       await pressPanelItem(headset, 'study:continue');
+      await waitFor(headset, () => (window as any).__coolmoves.study().kind === 'questionnaire', 20_000);
       for (const item of ['1A', '1B', '1C']) await pressPanelItem(headset, `study:answer:${item}:1`);
       expect((await study(headset)).kind).toBe('questionnaire');
       await waitFor(headset, (s) => s.relay?.state === 'open', 30_000);
