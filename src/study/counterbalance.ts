@@ -2,6 +2,7 @@
 // sides of the two avatars alternated across positions and participants, and the embodiment study's
 // condition order alternating by participant (paper 4.4.2). Pure and deterministic: the same participant
 // number always gets the same plan, so a reload or a second device derives the identical order.
+import { makeRng } from '../engine/search/synthetic.ts';
 
 /**
  * Rows of a Williams balanced Latin square over n treatments: every treatment appears once in every
@@ -23,17 +24,8 @@ export function balancedLatinSquare(n: number): number[][] {
   return rows;
 }
 
-/** A small seeded PRNG (mulberry32) so that a "random" order is reproducible from the participant number. */
-export function mulberry32(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
+/** A small seeded PRNG (mulberry32, the engine's own) so that a "random" order is reproducible from the participant number. */
+export const mulberry32 = makeRng;
 
 export type OrderScheme = 'latin-square' | 'random' | 'fixed';
 export type Side = 'left' | 'right';
