@@ -22,6 +22,8 @@ export class StudyRunner {
   readonly participant: string;
   state!: StudyState;
   private factory!: EventFactory;
+  /** This participant's log as stored: read once at open, then appended to after each durable write. */
+  private log: StudyEvent[] = [];
   private listeners: Array<() => void> = [];
 
   private constructor(
@@ -40,6 +42,7 @@ export class StudyRunner {
   static async open(o: { config: StudyConfig; participantIndex: number; store: StudyEventStore; clock: RunnerClock; appVersion: string; session: string; mirror?: StudyEventMirror | null }): Promise<StudyRunner> {
     const r = new StudyRunner(o.config, o.participantIndex, o.store, o.clock, o.appVersion, o.mirror ?? null);
     const past = await o.store.events(r.participant);
+    r.log = past;
     r.state = deriveState(r.plan, past);
     r.factory = new EventFactory({ participant: r.participant, session: o.session, protocol: o.config.protocol, appVersion: o.appVersion, configHash: configHash(o.config) }, r.state.lastSeq, o.clock);
     await r.write(past.length ? 'resume' : 'session-start', r.state.step, past.length ? { note: 'page loaded' } : {});
@@ -101,8 +104,8 @@ export class StudyRunner {
     const e = this.factory.make(type, step, extra);
     await this.store.append(e);
     this.mirror?.send(e);
-    const all = await this.store.events(this.participant);
-    this.state = deriveState(this.plan, all);
+    this.log.push(e);
+    this.state = deriveState(this.plan, this.log);
     for (const f of this.listeners) f();
   }
 }

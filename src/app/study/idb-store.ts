@@ -54,9 +54,10 @@ export class IdbStudyStore implements StudyEventStore {
   }
 
   async participants(): Promise<string[]> {
-    const keys = await this.db.getAllKeysFromIndex('events', 'participant');
-    const all = await Promise.all(keys.map((k) => this.db.get('events', k)));
-    return [...new Set(all.map((e) => e!.participant))].sort();
+    // One step per distinct participant of the index, without reading the events themselves.
+    const out: string[] = [];
+    for (let c = await this.db.transaction('events').store.index('participant').openKeyCursor(null, 'nextunique'); c; c = await c.continue()) out.push(c.key);
+    return out;
   }
 
   /** Written once when a participant starts; a second call for the same participant keeps the first. */
