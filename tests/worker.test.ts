@@ -71,6 +71,28 @@ async function until(cond: () => boolean, what: string, ms = 5000) {
 beforeAll(() => { vi.stubGlobal('fetch', fakeFetch); });
 afterEach(() => { for (const w of created.splice(0)) w.terminate(); });
 
+/**
+ * Twenty frames of the tiny database through the client, one at a time (each answer awaited, so the worker
+ * sees exactly the engine's sequence): every pose equals the engine's own, with its input time and a latency.
+ */
+async function samePoses(c: EngineClient): Promise<void> {
+  const d = readMotionDatabase(readFileSync(TINY));
+  const direct = createEngine(d);
+  await c.load('tests/vectors/tiny.cmdb');
+  const input = new Float64Array(INPUT_FLOATS);
+  const want = new Float32Array(POSE_FLOATS);
+  for (let f = 0; f < 20; f++) {
+    clipInputFrame(d, 0, f, input);
+    direct.solve(input, want);
+    const before = c.latest?.seq ?? 0;
+    c.post(input);
+    await until(() => (c.latest?.seq ?? 0) > before, `frame ${f}`);
+    expect(Array.from(c.latest!.pose)).toEqual(Array.from(want));
+    expect(c.latest!.inputTime).toBe(input[0]);
+    expect(c.latest!.latencyMs).toBeGreaterThanOrEqual(0);
+  }
+}
+
 describe.skipIf(!existsSync(TINY))('engine worker protocol', () => {
   const db = () => readMotionDatabase(readFileSync(TINY));
 
@@ -97,21 +119,7 @@ describe.skipIf(!existsSync(TINY))('engine worker protocol', () => {
   });
 
   it('gives the same pose through the worker as the engine gives directly', async () => {
-    const d = db();
-    const direct = createEngine(d);
-    const c = client();
-    await c.load('tests/vectors/tiny.cmdb');
-    const input = new Float64Array(INPUT_FLOATS);
-    const want = new Float32Array(POSE_FLOATS);
-    // One frame at a time, waiting for each answer, so the worker sees exactly the same sequence.
-    for (let f = 0; f < 20; f++) {
-      clipInputFrame(d, 0, f, input);
-      direct.solve(input, want);
-      const before = c.latest?.seq ?? 0;
-      c.post(input);
-      await until(() => (c.latest?.seq ?? 0) > before, `frame ${f}`);
-      expect(Array.from(c.latest!.pose)).toEqual(Array.from(want));
-    }
+    await samePoses(client());
   });
 
   it('a failed load rejects with a typed error, leaves the worker usable, and a good load still works', async () => {
@@ -217,26 +225,6 @@ describe.skipIf(!existsSync(TINY))('engine worker protocol', () => {
 });
 
 describe.skipIf(!existsSync(TINY))('shared-memory exchange (shared-exchange.ts) and its fallback', () => {
-  const db = () => readMotionDatabase(readFileSync(TINY));
-
-  async function samePoses(c: EngineClient): Promise<void> {
-    const d = db();
-    const direct = createEngine(d);
-    await c.load('tests/vectors/tiny.cmdb');
-    const input = new Float64Array(INPUT_FLOATS);
-    const want = new Float32Array(POSE_FLOATS);
-    for (let f = 0; f < 20; f++) {
-      clipInputFrame(d, 0, f, input);
-      direct.solve(input, want);
-      const before = c.latest?.seq ?? 0;
-      c.post(input);
-      await until(() => (c.latest?.seq ?? 0) > before, `frame ${f}`);
-      expect(Array.from(c.latest!.pose)).toEqual(Array.from(want));
-      expect(c.latest!.inputTime).toBe(input[0]);
-      expect(c.latest!.latencyMs).toBeGreaterThanOrEqual(0);
-    }
-  }
-
   it('through shared memory: the same poses as the engine gives directly, no frame message sent', async () => {
     const c = client({ exchange: 'shared' });
     expect(c.status.exchange).toBe('shared');
