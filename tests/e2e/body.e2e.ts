@@ -9,16 +9,12 @@ import { copyFileSync, readFileSync, mkdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { createServer } from 'node:http';
 import type { AddressInfo } from 'node:net';
-import { metaQuest3 } from 'iwer';
 import {
-  ErrorLog, ROOT, SHOTS, VIEWPORT, dist, enterVr, frames, launch, openPage, pressPanelItem, setDevice, shot, snapshot,
-  waitFor, wristFromRay, type Quat, type Vec3,
+  ErrorLog, GRIP, ID, ROOT, SHOTS, VIEWPORT, dist, enterVr, frames, launch, openPage, pressPanelItem, setDevice, shot,
+  snapshot, waitFor, wristFromRay, type Vec3,
 } from './helpers.ts';
 
 const COOL_LOOPS = join(ROOT, 'tests', 'fixtures', 'avatars', 'cool_loops.vrm');
-const ID: Quat = [0, 0, 0, 1];
-const layout = metaQuest3.controllerConfig!.layout;
-const GRIP = { left: Array.from(layout.left!.gripOffsetMatrix!), right: Array.from(layout.right!.gripOffsetMatrix!) };
 
 let browser: Browser, context: BrowserContext, page: Page;
 const log = new ErrorLog();

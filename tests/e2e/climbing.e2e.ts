@@ -7,23 +7,17 @@ import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { J } from '../../src/engine/skeleton.ts';
 import { IN_HEAD_POS } from '../../src/engine/types.ts';
 import {
-  countPixels, enterVr, ErrorLog, frames, joint, launch, openPage, pressPanelItem, setDevice, shot, snapshot,
-  VIEWPORT, waitFor, type Quat, type Vec3,
+  countPixels, ErrorLog, frames, ID, joint, launch, openInVr, openPage, pressPanelItem, setDevice, shot, snapshot,
+  VIEWPORT, waitFor, type Vec3,
 } from './helpers.ts';
 
-const ID: Quat = [0, 0, 0, 1];
 const HEAD: Vec3 = [0, 1.6, 0];
 let browser: Browser, context: BrowserContext, page: Page;
 const log = new ErrorLog();
 
 beforeAll(async () => {
   browser = await launch();
-  context = await browser.newContext({ viewport: VIEWPORT });
-  page = await openPage(context, `${inject('baseURL')}?emulate=1&aa=0`, log, 'climbing');
-  await waitFor(page, (s) => s.engine?.state === 'ready' && s.database === 'boxing');
-  await enterVr(page);
-  await setDevice(page, { head: HEAD, headQ: ID, left: [-0.2, 1.0, -0.1], leftQ: ID, right: [0.2, 1.0, -0.1], rightQ: ID });
-  await frames(page, 5);
+  ({ context, page } = await openInVr(browser, inject('baseURL'), log, 'climbing', { head: HEAD, left: [-0.2, 1.0, -0.1], right: [0.2, 1.0, -0.1] }));
 });
 
 afterAll(async () => {

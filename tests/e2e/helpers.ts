@@ -3,6 +3,7 @@
 import { chromium, type Browser, type BrowserContext, type Page } from 'playwright-core';
 import { mkdirSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
+import { metaQuest3 } from 'iwer';
 import { GRIP_TO_WRIST } from '../../src/app/xr-input.ts';
 
 export const ROOT = resolve(import.meta.dirname, '..', '..');
@@ -95,6 +96,32 @@ export async function setDevice(page: Page, p: DevicePose): Promise<void> {
 export async function enterVr(page: Page): Promise<void> {
   await page.click('#enter-vr');
   await page.waitForFunction(() => (window as any).__coolmoves.state.mode === 'xr' && (window as any).__coolmoves.state.xrFrames > 5, null, { timeout: 30_000 });
+}
+
+/** The identity orientation: every emulated device looking down −Z. */
+export const ID: Quat = [0, 0, 0, 1];
+
+/** The emulated Quest 3 controllers' grip offsets (column-major 4×4, target ray → grip), for wristFromRay. */
+const LAYOUT = metaQuest3.controllerConfig!.layout;
+export const GRIP = { left: Array.from(LAYOUT.left!.gripOffsetMatrix!), right: Array.from(LAYOUT.right!.gripOffsetMatrix!) };
+
+/**
+ * The start of most headset tests: the app opened in a new context of `browser` (`query` after `?emulate=1&aa=0`),
+ * the engine ready on `database`, VR entered through the page's button, the emulated user standing with the
+ * eyes at `head` (1.6 m by default), looking down −Z, the controllers at `left` and `right`, and five XR frames
+ * drawn that way.
+ */
+export async function openInVr(
+  browser: Browser, baseURL: string, log: ErrorLog, name: string,
+  at: { left: Vec3; right: Vec3; head?: Vec3; query?: string; database?: string },
+): Promise<{ context: BrowserContext; page: Page }> {
+  const context = await browser.newContext({ viewport: VIEWPORT });
+  const page = await openPage(context, `${baseURL}?emulate=1&aa=0${at.query ?? ''}`, log, name);
+  await waitFor(page, (s, db) => s.engine?.state === 'ready' && s.database === db, 30_000, at.database ?? 'boxing');
+  await enterVr(page);
+  await setDevice(page, { head: at.head ?? [0, 1.6, 0], headQ: ID, left: at.left, leftQ: ID, right: at.right, rightQ: ID });
+  await frames(page, 5);
+  return { context, page };
 }
 
 /** Quaternion (x, y, z, w) turning −Z onto the direction from → to (yaw, then pitch; no roll). */

@@ -16,9 +16,8 @@ import { buildTimeline } from '../../src/recording/timeline.ts';
 import { clipFrameCount } from '../../src/video/sample.ts';
 import { evaluateRecording } from '../../eval/recording.ts';
 import { parseWebm } from '../helpers/webm.ts';
-import { enterVr, ErrorLog, frames, launch, openPage, pressPanelItem, ROOT, setDevice, SHOTS, snapshot, VIEWPORT, waitFor, type Quat, type Vec3 } from './helpers.ts';
+import { ErrorLog, frames, ID, launch, openInVr, openPage, pressPanelItem, ROOT, setDevice, SHOTS, snapshot, VIEWPORT, waitFor, type Vec3 } from './helpers.ts';
 
-const ID: Quat = [0, 0, 0, 1];
 const tmp = mkdtempSync(join(tmpdir(), 'coolmoves-rec-e2e-'));
 let browser: Browser;
 const log = new ErrorLog();
@@ -46,12 +45,7 @@ describe('recording in the headset, replay, re-run', () => {
   let id = '';
 
   it('records a session through the panel button', async () => {
-    context = await browser.newContext({ viewport: VIEWPORT });
-    page = await openPage(context, `${inject('baseURL')}?emulate=1&aa=0`, log, 'rec-xr');
-    await waitFor(page, (s) => s.engine?.state === 'ready' && s.database === 'boxing');
-    await enterVr(page);
-    await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.18, 1.36, -0.3], leftQ: ID, right: [0.18, 1.36, -0.3], rightQ: ID });
-    await frames(page, 5);
+    ({ context, page } = await openInVr(browser, inject('baseURL'), log, 'rec-xr', { left: [-0.18, 1.36, -0.3], right: [0.18, 1.36, -0.3] }));
     await pressPanelItem(page, 'rec:toggle');
     await page.waitForFunction(() => ((window as any).__coolmoves.recording.status()?.frames ?? 0) > 3, null, { timeout: 20_000 });
     for (let i = 0; i < 24; i++) {

@@ -3,30 +3,20 @@
 // (they run in order), so the suite pays for one browser start and one session start.
 import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
-import { metaQuest3 } from 'iwer';
 import { J } from '../../src/engine/skeleton.ts';
 import { armSpanFromWrists } from '../../src/engine/ik/calibration.ts';
 import { IN_LEFT_TRACKED } from '../../src/engine/types.ts';
 import {
-  countPixels, dist, enterVr, ErrorLog, frames, joint, launch, openPage, pressPanelItem, setDevice, shot, snapshot,
-  VIEWPORT, waitFor, wristFromRay, type Quat, type Vec3,
+  countPixels, dist, ErrorLog, frames, GRIP, ID, joint, launch, openInVr, pressPanelItem, setDevice, shot, snapshot,
+  VIEWPORT, waitFor, wristFromRay, type Vec3,
 } from './helpers.ts';
-
-const layout = metaQuest3.controllerConfig!.layout;
-const GRIP = { left: Array.from(layout.left!.gripOffsetMatrix!), right: Array.from(layout.right!.gripOffsetMatrix!) };
-const ID: Quat = [0, 0, 0, 1];
 
 let browser: Browser, context: BrowserContext, page: Page;
 const log = new ErrorLog();
 
 beforeAll(async () => {
   browser = await launch();
-  context = await browser.newContext({ viewport: VIEWPORT });
-  page = await openPage(context, `${inject('baseURL')}?emulate=1&aa=0`, log, 'xr');
-  await waitFor(page, (s) => s.engine?.state === 'ready' && s.database === 'boxing');
-  await enterVr(page);
-  await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.18, 1.36, -0.3], leftQ: ID, right: [0.18, 1.36, -0.3], rightQ: ID });
-  await frames(page, 5);
+  ({ context, page } = await openInVr(browser, inject('baseURL'), log, 'xr', { left: [-0.18, 1.36, -0.3], right: [0.18, 1.36, -0.3] }));
 });
 
 afterAll(async () => { await browser?.close(); });
@@ -99,26 +89,31 @@ describe('immersive-vr session (IWER Quest 3)', () => {
   it('a continuous punch: the re-solve hides the Worker\'s frame of delay at the wrist', async () => {
     await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.17, 1.36, -0.24], right: [0.17, 1.35, -0.22], leftQ: ID, rightQ: ID });
     await frames(page, 4);
-    // IWER animates the controller frame by frame; the page records, every frame, how far the drawn
-    // wrist and the Worker's raw wrist are from this frame's wrist target.
+    // The page moves the right controller one step along a jab every animation frame (out in 20 frames, back in
+    // 20: counted in frames, so a slow machine draws the same motion) and records, every frame, how far the drawn
+    // wrist and the Worker's raw wrist are from that frame's wrist target.
     const r = await page.evaluate(async () => {
       const w = window as any, d = w.__iwerDevice;
       const rows: number[][] = [];
-      let run = true;
-      const J_RIGHT_HAND = 12;
-      const sample = () => {
-        const s = w.__coolmoves.snapshot();
-        const t = s.wristTargets.right, cm = s.poses.coolmoves, raw = s.poses.worker;
-        if (t && cm && raw) {
-          const e = (p: number[]) => Math.hypot(p[3 * J_RIGHT_HAND] - t[0], p[3 * J_RIGHT_HAND + 1] - t[1], p[3 * J_RIGHT_HAND + 2] - t[2]);
-          rows.push([e(cm), e(raw)]);
-        }
-        if (run) requestAnimationFrame(sample);
-      };
-      requestAnimationFrame(sample);
-      await d.remote.dispatch('animate_to', { device: 'controller-right', position: { x: 0.08, y: 1.42, z: -0.55 }, duration: 0.6 });
-      await d.remote.dispatch('animate_to', { device: 'controller-right', position: { x: 0.17, y: 1.35, z: -0.22 }, duration: 0.6 });
-      run = false;
+      const J_RIGHT_HAND = 12, STEPS = 40;
+      const from = [0.17, 1.35, -0.22], to = [0.08, 1.42, -0.55];
+      await new Promise<void>((done) => {
+        let i = 0;
+        const step = () => {
+          const s = w.__coolmoves.snapshot();
+          const t = s.wristTargets.right, cm = s.poses.coolmoves, raw = s.poses.worker;
+          if (i > 1 && t && cm && raw) {
+            const e = (p: number[]) => Math.hypot(p[3 * J_RIGHT_HAND] - t[0], p[3 * J_RIGHT_HAND + 1] - t[1], p[3 * J_RIGHT_HAND + 2] - t[2]);
+            rows.push([e(cm), e(raw)]);
+          }
+          if (i === STEPS) { done(); return; }
+          const u = Math.sin((Math.PI * i) / STEPS); // 0 → 1 → 0
+          d.controllers.right.position.set(from[0] + u * (to[0] - from[0]), from[1] + u * (to[1] - from[1]), from[2] + u * (to[2] - from[2]));
+          i++;
+          requestAnimationFrame(step);
+        };
+        requestAnimationFrame(step);
+      });
       return rows;
     });
     const drawn = r.map((x) => x[0]), raw = r.map((x) => x[1]);
