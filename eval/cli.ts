@@ -43,6 +43,10 @@ export interface CliOptions {
   split: SplitName;
   /** Run the activity-detection and fallback evaluation (eval/detect-mode.ts) instead of the 4.1 protocol. */
   detect: boolean;
+  /** --detect: detector parameter overrides (src/engine/detect.ts DetectorParams). */
+  detector?: Record<string, number>;
+  /** --detect: append the run's summary to docs/results/tuning.jsonl under this label. */
+  tuneLabel?: string;
   inputModel: InputModel;
   rate: number;
   seed: number;
@@ -87,7 +91,9 @@ export const USAGE = `npm run eval -- [options]
   --no-compare          with device input, skip the second CoolMoves run on the ideal input
   --detect              Auto's activity detection (confusion, accuracy, switch time) and the fallback's
                         cross-activity replay over every activity database, held-out trials (and any
-                        --trials); merged into results.json as "detection" and "fallback"`;
+                        --trials); merged into results.json as "detection" and "fallback"
+  --detector JSON       with --detect: detector parameters, e.g. '{"tau":0.3,"margin":0.05}'
+  --tune-log LABEL      with --detect: append the summary to docs/results/tuning.jsonl`;
 
 export function parseArgs(argv: readonly string[]): CliOptions {
   const o: CliOptions = { dbs: [], quick: false, conditions: [...CONDITIONS], write: true, params: {}, motiondb: join(ROOT, 'public', 'motiondb'), split: 'all', inputModel: 'device', rate: DEFAULT_DEVICE.rate, seed: DEFAULT_DEVICE.seed, noise: [DEFAULT_DEVICE.headNoise, DEFAULT_DEVICE.handNoise], filter: DEFAULT_DEVICE.filter, calibration: 'app', compare: true, detect: false, help: false };
@@ -129,6 +135,13 @@ export function parseArgs(argv: readonly string[]): CliOptions {
         break;
       }
       case '--detect': o.detect = true; break;
+      case '--detector': {
+        const v = JSON.parse(value()) as Record<string, number>;
+        if (typeof v !== 'object' || v === null || Array.isArray(v) || !Object.values(v).every((x) => typeof x === 'number')) throw new Error('--detector is a JSON object of numbers, e.g. \'{"tau":0.3}\'');
+        o.detector = v;
+        break;
+      }
+      case '--tune-log': o.tuneLabel = value(); break;
       case '--input': {
         const v = value();
         if (!(INPUT_MODELS as readonly string[]).includes(v)) throw new Error(`--input is ${INPUT_MODELS.join(' or ')}, not ${v}`);

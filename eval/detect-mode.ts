@@ -1,13 +1,14 @@
 // `npm run eval -- --detect`: the activity detection (eval/detect.ts) and the fallback's cross-activity
 // replay (eval/fallback.ts) over every activity database, written next to the 4.1 results: the sections
 // "detection" and "fallback" of results.json (merged into an existing one), and detection.md.
-import { existsSync, mkdtempSync, readFileSync, writeFileSync, mkdirSync } from 'node:fs';
+import { appendFileSync, existsSync, mkdtempSync, readFileSync, writeFileSync, mkdirSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { ROOT, convertTrials, externalGroups, extrasLoader, loadDatabases, type CliOptions } from './cli.ts';
 import { idealRecorder, runDetection, type DetectionResult, type SegmentRecorder } from './detect.ts';
 import { DEFAULT_DEVICE, deviceRecording } from './device.ts';
 import { runFallback, type FallbackResult } from './fallback.ts';
+import type { DetectorParams } from '../src/engine/detect.ts';
 import { segmentFilterFor } from './split.ts';
 import type { ExternalTrials } from './runner.ts';
 
@@ -33,12 +34,26 @@ export function detectMain(o: CliOptions, command: string): number {
       return { rec: r, body: r.calibration.body };
     };
     console.log(`eval --detect: Auto over ${databases.map((d) => d.activity).join(', ')}${external.length ? ` and ${external.reduce((n, x) => n + (x.trials?.length ?? 0), 0)} external trials` : ''}`);
-    const detection = runDetection({ databases, external, params: o.params, segmentFilter, maxFramesPerSegment, externalOnly: !!o.trials, record, log });
-    const fallback = runFallback({ databases, params: o.params, segmentFilter, maxFramesPerSegment, record, log });
+    const detector = o.detector as Partial<DetectorParams> | undefined;
+    const detection = runDetection({ databases, external, params: o.params, detector, segmentFilter, maxFramesPerSegment, externalOnly: !!o.trials, record, log });
+    const fallback = runFallback({ databases, params: o.params, detector, segmentFilter, maxFramesPerSegment, record, log });
     console.log(detectionTable(detection));
     console.log(fallbackTable(fallback));
     const section = { detection, fallback, detectInput: o.inputModel === 'truth' ? 'truth' : device, detectCommand: command };
     if (o.json) writeFileSync(o.json, json(section));
+    if (o.tuneLabel !== undefined) {
+      // One line per run, beside the engine sweeps (eval/tune.ts): which detector, which side, what it gave.
+      const entry = {
+        label: o.tuneLabel, split: o.split, mode: 'detect', input: o.inputModel, point: detector ?? {}, detector: detection.detector,
+        summary: {
+          accuracy: detection.accuracy, balancedAccuracy: detection.balancedAccuracy,
+          trialsCorrect: detection.trials.filter((t) => t.truth === t.detected).length, trials: detection.trials.length,
+          switchSeconds: detection.switchSeconds, switchWorstSeconds: detection.switchWorstSeconds,
+          fallbackIn: fallback.inActivity.fallbackShare, fallbackOut: fallback.outOfActivity.fallbackShare,
+        },
+      };
+      appendFileSync(join(ROOT, 'docs', 'results', 'tuning.jsonl'), JSON.stringify(entry, (_k, v) => (v === Infinity ? 'Infinity' : v)) + '\n');
+    }
     if (o.write) {
       const out = o.out ?? (o.quick || o.trials || o.split !== 'all' ? mkdtempSync(join(tmpdir(), 'coolmoves-detect-')) : join(ROOT, 'docs', 'results'));
       mkdirSync(out, { recursive: true });

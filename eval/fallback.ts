@@ -9,6 +9,7 @@ import { createEngine, type SessionParams } from '../src/engine/session.ts';
 import { DEFAULT_ACCENT_PARAMS } from '../src/engine/accentuate.ts';
 import { INPUT_FLOATS, IN_TIME } from '../src/engine/types.ts';
 import { AutoSolver } from '../src/engine/auto.ts';
+import type { DetectorParams } from '../src/engine/detect.ts';
 import { OutOfActivityGuard } from '../src/engine/guard.ts';
 import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { crossTrialFolds, type Fold, type Segment } from './folds.ts';
@@ -45,6 +46,8 @@ export interface FallbackOptions {
   maxFramesPerSegment?: number;
   /** Records a held-out segment as the user's input (see DetectionOptions.record). */
   record?: SegmentRecorder;
+  /** The guard's detector (default: the engine's). */
+  detector?: Partial<DetectorParams>;
   log?: (line: string) => void;
 }
 
@@ -67,7 +70,7 @@ export function runFallback(opts: FallbackOptions): FallbackResult {
   const dbs = opts.databases;
   const threshold = opts.params?.threshold ?? DEFAULT_ACCENT_PARAMS.threshold;
   const sessions = dbs.map((d) => createEngine(d.db, { params: opts.params }));
-  const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })));
+  const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })), { detector: opts.detector });
   const guards = dbs.map(() => new OutOfActivityGuard());
   const pairs: FallbackPair[] = [];
   const shown = new Float32Array(POSE_FLOATS), guarded = new Float32Array(POSE_FLOATS);

@@ -307,7 +307,7 @@ export class Accentuator implements PoseSolver {
   get referenceHeight(): number { return this.refHeight; }
 
   /**
-   * For activity detection (detect.ts): per hand, the mean distance over this frame's k matches between
+   * For activity detection (detect.ts): per hand, the smallest distance over this frame's k matches between
    * the live window and the windows matched, both raw features in body heights (the database's by its
    * reference height, the user's by theirs), divided per dimension by `scale` (81 floats, shared by every
    * database compared; a non-finite entry leaves that dimension out). out[at + h] is NaN for a hand without
@@ -323,7 +323,7 @@ export class Accentuator implements PoseSolver {
       const win: HandWindow = h === 0 ? live.left : live.right;
       const hand = h === 0 ? this.db.left : this.db.right;
       const d = hand.dims, feats = hand.features, off = hand.offset, sc = hand.scale;
-      let mean = 0;
+      let nearest = Infinity;
       for (let m = 0; m < n; m++) {
         const o = this.rows[h][m] * d;
         let sum = 0;
@@ -333,9 +333,9 @@ export class Accentuator implements PoseSolver {
           const e = (win.raw[i] * invUser - (feats[o + i] * si + off[i]) * invDb) / c;
           sum += e * e;
         }
-        mean += Math.sqrt(sum) / n;
+        if (sum < nearest) nearest = sum;
       }
-      out[at + h] = mean;
+      out[at + h] = Math.sqrt(nearest);
     }
   }
 

@@ -6,40 +6,43 @@
 // body heights over a pooled per-dimension scale), since each database's own normalised distances are
 // in that database's units and cannot be compared.
 //
-// The rule, per frame:
-//   d_a   = mean over the tracked hands of the k matches' mean shared-metric distance in activity a
-//           (MISSING when a has no match; the mean over k, not the nearest one: held-out climbing and
-//           boxing trials were named right far more often so — a large database always has one near window);
-//   S_a  ← S_a + (d_a − S_a)(1 − e^(−dt/τ))      a sliding (exponential) window of τ seconds;
-//   the chosen activity changes to b = argmin S only once S_b < (1 − margin) · S_chosen has held for
-//   `hold` seconds (hysteresis: a close race never flickers).
-// For `warmup` seconds of frames with matches after a reset the choice is the argmin itself, so the
-// first frame's noisy scores do not start the hysteresis from the wrong activity.
+// The rule, per frame (docs/detection.md, "The detector"; every constant chosen on the tuning split):
+//   d_a   = log of the mean over the tracked hands of the NEAREST match's shared-metric distance in
+//           activity a, or log(missing) when a has no match within the engine's threshold (no match is
+//           evidence against a, but bounded: an unbounded one, as before, took a second to forget);
+//   S_a  ← S_a + (d_a − S_a)·α,  α = max(1 − e^(−dt/τ), dt/age)   a sliding (exponential) window of τ
+//           seconds that starts as the plain mean of the frames seen since the reset (age: their seconds),
+//           so the first frames of a short trial are not decided by the very first one;
+//   the chosen activity changes to b = argmin S only once S_b < S_chosen − margin has held for `hold`
+//           seconds (hysteresis in log distance, i.e. b's matches `margin` relatively nearer).
+// For `warmup` seconds of frames with matches after a reset the choice is the argmin itself.
+// Why the log: the per-frame distances have heavy tails (one far frame of the right activity outweighed
+// many near ones in the mean of raw distances); why the nearest match, not the mean over k: on the
+// device-input tuning side it named 89.8 % of the windows right against 84.9 % (docs/detection.md).
 import type { MotionDatabase } from './dbtypes.ts';
 import { referenceHeight } from './retarget.ts';
 import { FEATURE_DIMS } from './features.ts';
 
 export interface DetectionSource {
-  /** Per hand (out[at], out[at + 1]): this frame's matches' mean distance in the shared metric, NaN if none. */
+  /** Per hand (out[at], out[at + 1]): this frame's nearest match's distance in the shared metric, NaN if none. */
   matchDistanceIn(scale: Float32Array, out: Float64Array, at: number): void;
 }
 
 export interface DetectorParams {
   /** Time constant of the sliding window (s). */
   tau: number;
-  /** The challenger must be this fraction nearer than the chosen activity… */
+  /** The challenger's score (log distance) must be this much below the chosen activity's… */
   margin: number;
   /** …for this long (s). */
   hold: number;
   /** For this long after a reset (s) the choice follows the argmin freely: the first scores are one frame's. */
   warmup: number;
+  /** The distance (shared-metric units) an activity without any match this frame counts as. */
+  missing: number;
 }
 
-/** Chosen on the tuning split (docs/evaluation.md, activity detection). */
-export const DEFAULT_DETECTOR: DetectorParams = { tau: 0.2, margin: 0.05, hold: 0.25, warmup: 0.5 };
-
-/** The distance an activity without any match counts as (shared-metric units; real ones are ~1–30). */
-const MISSING = 1e3;
+/** Chosen on the device-input tuning split (docs/detection.md, "Tuning"; docs/results/tuning.jsonl). */
+export const DEFAULT_DETECTOR: DetectorParams = { tau: 0.2, margin: 0.05, hold: 0.25, warmup: 0.5, missing: 15 };
 
 /**
  * The shared per-dimension scale: each database's normalisation scale in body heights (÷ its reference
@@ -64,9 +67,9 @@ const F_HOLD = 0, F_LAST_T = 1, F_AGE = 2, F_SLOTS = 3;
 export class ActivityDetector {
   readonly count: number;
   params: DetectorParams;
-  /** The sliding-window score per activity (lower is nearer). */
+  /** The sliding-window score per activity (mean log distance; lower is nearer). */
   readonly score: Float64Array;
-  /** This frame's distance per activity. */
+  /** This frame's log distance per activity. */
   readonly distance: Float64Array;
   private readonly scale: Float32Array;
   private readonly hands = new Float64Array(2);
@@ -100,26 +103,28 @@ export class ActivityDetector {
     if (!(dt > 0)) dt = 1 / 90;
     if (dt > 0.1) dt = 0.1;
     if (Number.isFinite(time)) f[F_LAST_T] = time;
-    const a = 1 - Math.exp(-dt / Math.max(P.tau, 1e-3));
+    const missing = Math.log(P.missing > 0 ? P.missing : DEFAULT_DETECTOR.missing);
     let any = false;
     for (let i = 0; i < this.count; i++) {
       sources[i].matchDistanceIn(this.scale, this.hands, 0);
       const l = this.hands[0], r = this.hands[1];
       const lo = l === l, ro = r === r;
-      const d = lo && ro ? 0.5 * (l + r) : lo ? l : ro ? r : MISSING;
-      this.distance[i] = d;
-      if (d < MISSING) any = true;
+      if (lo || ro) any = true;
+      const d = lo && ro ? 0.5 * (l + r) : lo ? l : ro ? r : NaN;
+      // A zero distance (the user's frames are in the database) stays finite: 1e-4 is far below any real one.
+      this.distance[i] = d === d ? Math.log(Math.max(d, 1e-4)) : missing;
     }
     if (!any) return; // nothing tracked or nothing matched anywhere: keep the choice and the scores
+    f[F_AGE] += dt;
+    const a = Math.max(1 - Math.exp(-dt / Math.max(P.tau, 1e-3)), dt / f[F_AGE]);
     for (let i = 0; i < this.count; i++) {
       const s = this.score[i], d = this.distance[i];
       this.score[i] = s === s ? s + (d - s) * a : d;
     }
     let best = 0;
     for (let i = 1; i < this.count; i++) if (this.score[i] < this.score[best]) best = i;
-    f[F_AGE] += dt;
     if (this.chosenIndex < 0 || f[F_AGE] < P.warmup) { this.chosenIndex = best; return; }
-    if (best !== this.chosenIndex && this.score[best] < (1 - P.margin) * this.score[this.chosenIndex]) {
+    if (best !== this.chosenIndex && this.score[best] < this.score[this.chosenIndex] - P.margin) {
       if (best !== this.challenger) { this.challenger = best; f[F_HOLD] = 0; }
       f[F_HOLD] += dt;
       if (f[F_HOLD] >= P.hold) { this.chosenIndex = best; this.challenger = -1; f[F_HOLD] = 0; }
