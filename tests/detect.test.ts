@@ -5,6 +5,7 @@ import { describe, expect, it } from 'vitest';
 import { ActivityDetector, pooledScale, type DetectionSource } from '../src/engine/detect.ts';
 import { AutoSolver } from '../src/engine/auto.ts';
 import { createEngine } from '../src/engine/session.ts';
+import { referenceHeight } from '../src/engine/retarget.ts';
 import { clipInputFrame } from '../src/engine/replay.ts';
 import { JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { IN_TIME, INPUT_FLOATS } from '../src/engine/types.ts';
@@ -40,6 +41,47 @@ describe('activity detector', () => {
     const det2 = new ActivityDetector(2, new Float32Array(81).fill(1));
     for (let k = 0; k < 90; k++) det2.update([none, a], Float64Array.of(k / 90), 0);
     expect(det2.chosen).toBe(1);
+  });
+});
+
+describe('activity detector: what the tuning changed (each fails with the detector before it)', () => {
+  const run = (det: ActivityDetector, src: DetectionSource[], from: number, frames: number) => {
+    for (let k = 0; k < frames; k++) det.update(src, Float64Array.of((from + k) / 90), 0);
+    return from + frames;
+  };
+
+  it('an activity that had no match for seconds wins within a second once its matches are the nearest', () => {
+    // "No match" costs log(missing), bounded: it had cost 1000 (raw), and b's score took ~1.8 s to come back.
+    const a = new Fixed(1), b = new Fixed(Number.NaN);
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1));
+    let t = run(det, [a, b], 0, 270);
+    expect(det.chosen).toBe(0);
+    b.d = 0.5;
+    let switched = -1;
+    for (let k = 0; k < 270 && switched < 0; k++) { t = run(det, [a, b], t, 1); if (det.chosen === 1) switched = k / 90; }
+    expect(switched).toBeGreaterThan(0);
+    expect(switched).toBeLessThan(1);
+  });
+
+  it('starts from the mean of the frames seen, not from the first one, so a long window still decides a short trial', () => {
+    // The first frame is an outlier in favour of a; every later one says b. With τ = 2 s an exponential
+    // window started at the first frame would still favour a when the warm-up ends.
+    const a = new Fixed(0.1), b = new Fixed(1);
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1), { tau: 2, warmup: 0.5 });
+    let t = run(det, [a, b], 0, 1);
+    a.d = 1; b.d = 0.5;
+    t = run(det, [a, b], t, 44);
+    expect(det.chosen).toBe(1);
+  });
+
+  it('compares log distances: a heavy-tailed run of far frames does not outweigh many near ones', () => {
+    // a: nearest on 9 frames of 10 (0.5 vs 1), then one frame 10× farther. Mean raw distance favours b
+    // (a 1.45 vs b 1), mean log distance favours a (−0.39 vs 0).
+    const a = new Fixed(0.5), b = new Fixed(1);
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1), { tau: 1, warmup: 100 });
+    let t = 0;
+    for (let r = 0; r < 30; r++) { a.d = 0.5; t = run(det, [a, b], t, 9); a.d = 10; t = run(det, [a, b], t, 1); }
+    expect(det.chosen).toBe(0);
   });
 });
 
@@ -100,6 +142,28 @@ describe('Auto on synthetic activity databases', () => {
     expect(chosen.slice(360 + firstFast).every((c) => c === 1)).toBe(true);
     // The switch crossfades: never more than 5 cm a frame beyond the chosen engine's own motion.
     expect(worstExcess).toBeLessThanOrEqual(CROSSFADE_MAX_STEP + 1e-6);
+  });
+
+  it('measures the nearest of the k matches: on a database window\'s own frame the distance is ~0', () => {
+    // The user replays a clip the database holds; its windows start every strideFrames frames, and on those
+    // frames one of the k matches is the frame itself. The mean over the k matches (the detector before)
+    // is far from 0 there: 19 of 20 matches are other frames.
+    const e = createEngine(slow, { params: { threshold: Infinity } });
+    // The database's own subject's height: the user's features are then at the database's scale exactly.
+    e.setBody({ height: referenceHeight(slow), armSpan: 0 });
+    const input = new Float64Array(INPUT_FLOATS), pose = new Float32Array(POSE_FLOATS), out = new Float64Array(2);
+    const scale = pooledScale([slow, fast]);
+    let exact = 0, frames = 0;
+    for (let f = 0; f < 120; f++) {
+      clipInputFrame(slow, 0, f, input);
+      input[IN_TIME] = f / 90;
+      e.solve(input, pose);
+      if (f < 20) continue;
+      e.accentuator.matchDistanceIn(scale, out, 0);
+      frames++;
+      if (out[0] < 1e-3 && out[1] < 1e-3) exact++;
+    }
+    expect(exact).toBeGreaterThanOrEqual(Math.floor(frames / slow.meta.strideFrames));
   });
 
   it('pools the databases\' normalisation in body heights', () => {

@@ -88,10 +88,10 @@ async function play(rows: number[][]): Promise<Array<[number, string | null]>> {
 }
 
 describe('section 5 in the headset (IWER Quest 3)', () => {
-  // Known failure, issue 15 left open: in the final clean-clone run Auto stayed on boxing for 5.7 s of
-  // running arm swing (eval --detect also finds boxing → running never switching; docs/detection.md).
-  // Skipped, not softened: un-skip when the detector handles it.
-  it.skip('Auto shows boxing while the controllers punch, and switches to running when they swing like a runner\'s arms', async () => {
+  // Failed (Auto stayed on boxing for 5.7 s of arm swing) until the detector scored the nearest match's log
+  // distance with a bounded cost for "no match": a database without any match had counted 1000, and its
+  // score took seconds to come back down once the user's motion was its own (docs/detection.md).
+  it('Auto shows boxing while the controllers punch, and switches to running when they swing like a runner\'s arms', async () => {
     await pressPanelItem(page, 'db:auto');
     await waitFor(page, (s) => s.engine.state === 'ready' && s.engine.database === 'auto');
     const boxing = load('boxing'), running = load('running');
