@@ -4,6 +4,7 @@
 import { describe, expect, it } from 'vitest';
 import { ActivityDetector, pooledScale, type DetectionSource } from '../src/engine/detect.ts';
 import { AutoSolver } from '../src/engine/auto.ts';
+import { GUARD_MARGIN, OutOfActivityGuard } from '../src/engine/guard.ts';
 import { createEngine } from '../src/engine/session.ts';
 import { referenceHeight } from '../src/engine/retarget.ts';
 import { clipInputFrame } from '../src/engine/replay.ts';
@@ -82,6 +83,28 @@ describe('activity detector: what the tuning changed (each fails with the detect
     let t = 0;
     for (let r = 0; r < 30; r++) { a.d = 0.5; t = run(det, [a, b], t, 9); a.d = 10; t = run(det, [a, b], t, 1); }
     expect(det.chosen).toBe(0);
+  });
+});
+
+describe('out-of-activity guard', () => {
+  it('fires only when another activity is nearer by GUARD_MARGIN, not whenever the detector prefers another', () => {
+    // Locked to a. b is 5 % nearer: the detector names b (its margin is 0.05), yet that is its doubt, and the
+    // guard (which followed the detector's choice before) stays off; b twice as near: the guard takes over.
+    const a = new Fixed(1), b = new Fixed(0.95);
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1), { warmup: 0 });
+    const guard = new OutOfActivityGuard();
+    const clock = new Float64Array(1);
+    let k = 0;
+    const run = (frames: number) => {
+      for (let i = 0; i < frames; i++, k++) { clock[0] = k / 90; det.update([a, b], clock, 0); guard.update(det.deficit(0) > GUARD_MARGIN, clock, 0); }
+    };
+    det.update([new Fixed(1), new Fixed(2)], clock, 0); k++; // starts on a
+    run(180);
+    expect(det.chosen).toBe(1);
+    expect(guard.weight).toBeLessThan(0.01);
+    b.d = 0.5;
+    run(180);
+    expect(guard.weight).toBeGreaterThan(0.9);
   });
 });
 

@@ -12,7 +12,7 @@ import { POSE_FLOATS } from './skeleton.ts';
 import type { EngineSession, SessionParams } from './session.ts';
 import { ActivityDetector, pooledScale, type DetectorParams } from './detect.ts';
 import { Crossfade, DEFAULT_CROSSFADE_SECONDS } from './crossfade.ts';
-import { OutOfActivityGuard } from './guard.ts';
+import { GUARD_MARGIN, OutOfActivityGuard } from './guard.ts';
 
 export interface AutoActivity { name: string; session: EngineSession }
 
@@ -48,8 +48,8 @@ export class AutoSolver implements PoseSolver {
   get chosen(): number { return this.shown < 0 ? 0 : this.shown; }
 
   /**
-   * Shows activity `i` whatever the detector says, gliding to the IK pose while the detector names another
-   * activity (the out-of-activity fallback); −1 lets Auto choose again.
+   * Shows activity `i` whatever the detector says, gliding to the IK pose while the detector finds another
+   * activity clearly nearer (the out-of-activity fallback, guard.ts); −1 lets Auto choose again.
    */
   lock(i: number): void {
     const next = i >= 0 && i < this.activities.length ? i : -1;
@@ -75,7 +75,7 @@ export class AutoSolver implements PoseSolver {
       this.shown = c;
     }
     if (this.locked >= 0) {
-      this.guard.update(d >= 0 && d !== this.locked, input, IN_TIME);
+      this.guard.update(this.detector.deficit(this.locked) > GUARD_MARGIN, input, IN_TIME);
       this.guard.mix(this.poses[c], this.activities[c].session.accentuator.ik, this.guarded);
       this.crossfade.apply(this.guarded, input, IN_TIME, out);
     } else this.crossfade.apply(this.poses[c], input, IN_TIME, out);

@@ -45,18 +45,28 @@ export interface DetectorParams {
 export const DEFAULT_DETECTOR: DetectorParams = { tau: 0.2, margin: 0.05, hold: 0.25, warmup: 0.5, missing: 15 };
 
 /**
- * The shared per-dimension scale: each database's normalisation scale in body heights (÷ its reference
- * height), averaged over the databases. A dimension some database switched off (infinite scale) is left out.
+ * Weights of the shared metric's three feature groups (positions, velocities, accelerations: 27 floats
+ * each, features.ts): velocity counts 3×. Chosen on the device-input tuning side (docs/detection.md): how
+ * fast the hands move tells a punch from an arm swing better than where they are.
  */
-export function pooledScale(dbs: readonly MotionDatabase[]): Float32Array {
+export const DETECT_GROUP_WEIGHTS: readonly [number, number, number] = [1, 3, 1];
+
+/**
+ * The shared per-dimension scale: each database's normalisation scale in body heights (÷ its reference
+ * height), averaged over the databases, then divided by √(its group's weight) so a squared distance
+ * weighs the groups by `weights`. A dimension some database switched off (infinite scale) is left out.
+ */
+export function pooledScale(dbs: readonly MotionDatabase[], weights: readonly number[] = DETECT_GROUP_WEIGHTS): Float32Array {
   const out = new Float32Array(FEATURE_DIMS);
+  const group = FEATURE_DIMS / 3;
   for (let i = 0; i < FEATURE_DIMS; i++) {
     let sum = 0;
     for (const db of dbs) {
       const h = referenceHeight(db);
       sum += 0.5 * (db.left.scale[i] + db.right.scale[i]) / h;
     }
-    out[i] = Number.isFinite(sum) && sum > 0 ? sum / dbs.length : Infinity;
+    const w = weights[Math.floor(i / group)];
+    out[i] = Number.isFinite(sum) && sum > 0 && w > 0 ? sum / dbs.length / Math.sqrt(w) : Infinity;
   }
   return out;
 }
@@ -88,6 +98,16 @@ export class ActivityDetector {
 
   /** The chosen activity's index, −1 before the first frame with matches. */
   get chosen(): number { return this.chosenIndex; }
+
+  /**
+   * How far activity i's score is behind the best other activity's (log distance; > 0: another activity's
+   * matches are nearer). NaN before the first frame with matches, −Infinity with a single activity.
+   */
+  deficit(i: number): number {
+    let other = Infinity;
+    for (let a = 0; a < this.count; a++) if (a !== i && this.score[a] < other) other = this.score[a];
+    return this.score[i] - other;
+  }
 
   reset(): void {
     this.chosenIndex = -1; this.challenger = -1;

@@ -2,12 +2,17 @@
 // chosen database does not hold. A distance threshold alone cannot tell (docs/evaluation.md, "Fallback"):
 // another activity's hand motion is, frame by frame, about as near to some window of every shipped database
 // as that database's own held-out trials are. What does tell is the comparison Auto makes: when the
-// activity detector (detect.ts), run over every activity database, names another activity than the chosen
-// one, the input is out of the chosen activity, and the avatar glides to the IK pose — and back once the
-// detector names the chosen activity again. The glide has the engine's fallback time constant.
+// activity detector (detect.ts), run over every activity database, finds another activity's matches nearer
+// than the chosen one's by GUARD_MARGIN (its sliding-window scores, log distance), the input is out of the
+// chosen activity, and the avatar glides to the IK pose — and back once the lead is gone. The margin is
+// the detector's own doubt left out: with none (the guard following the detector's choice) 9 % of
+// in-activity frames fell back on the tuning side, with 0.1 3.4 % (docs/detection.md, "Fallback").
+// The glide has the engine's fallback time constant.
 import { POSE_FLOATS } from './skeleton.ts';
 
 export const GUARD_SECONDS = 0.25;
+/** Log-distance lead another activity needs for the guard to fire (chosen on the tuning side). */
+export const GUARD_MARGIN = 0.1;
 
 export class OutOfActivityGuard {
   private readonly f = Float64Array.of(0, NaN, GUARD_SECONDS);
@@ -19,7 +24,7 @@ export class OutOfActivityGuard {
 
   reset(): void { this.f[0] = 0; this.f[1] = NaN; }
 
-  /** `out` true when the detector names another activity than the chosen one this frame (time: clock[at]). */
+  /** `out` true when the detector finds another activity nearer by GUARD_MARGIN this frame (time: clock[at]). */
   update(out: boolean, clock: Float64Array, at: number): void {
     const f = this.f;
     const time = clock[at];
