@@ -59,8 +59,9 @@ export function detectMain(o: CliOptions, command: string): number {
       const out = o.out ?? (o.quick || o.trials || o.split !== 'all' ? mkdtempSync(join(tmpdir(), 'coolmoves-detect-')) : join(ROOT, 'docs', 'results'));
       mkdirSync(out, { recursive: true });
       const results = join(out, 'results.json');
-      const merged = existsSync(results) ? { ...JSON.parse(readFileSync(results, 'utf8')), ...section } : section;
-      writeFileSync(results, json(merged));
+      // Only this run's sections are rounded (json): the 4.1 run's numbers stay exactly as that run wrote them.
+      const merged = existsSync(results) ? { ...JSON.parse(readFileSync(results, 'utf8')), ...JSON.parse(json(section)) } : JSON.parse(json(section));
+      writeFileSync(results, JSON.stringify(merged, null, 1) + '\n');
       writeFileSync(join(out, 'detection.md'), markdown(detection, fallback, command));
       // Its own file too: a later 4.1 run rewrites results.json without these sections.
       writeFileSync(join(out, 'detection.json'), json(section));
