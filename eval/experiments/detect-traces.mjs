@@ -1,6 +1,10 @@
 // Prototype: records, per frame of every held-out replay of eval/detect.ts (device input), each activity
 // engine's match statistics, so detector variants can be compared offline on the tuning side.
 //   npm run build:node && node eval/experiments/detect-traces.mjs OUT.json [truth]
+// Writes OUT.json (per frame, database and hand: the k matches' mean and nearest shared-metric distance, and
+// the search's own), OUT.groups.f32 (per match: the squared shared distance of each feature group) and
+// OUT.coher.f32 (per hand: whether the matches continue the last frame's); eval/experiments/detect-sim.py
+// reads them.
 import { writeFileSync } from 'node:fs';
 import { loadDatabases, extrasLoader, ROOT } from '../../.build/eval/cli.js';
 import { createEngine } from '../../.build/src/engine/session.js';
