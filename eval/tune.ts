@@ -37,6 +37,7 @@ export function summary(r: EvalResult, cond: Condition = 'coolmoves'): Record<st
     out[`${p}.free`] = m.freeCm; out[`${p}.full`] = m.fullCm; out[`${p}.upper`] = m.upperCm; out[`${p}.lower`] = m.lowerCm;
     out[`${p}.hand`] = Math.max(m.leftHandCm, m.rightHandCm); out[`${p}.corr`] = Math.min(m.corrLeft, m.corrRight);
     out[`${p}.jitterRatio`] = m.jitter / m.gtJitter;
+    out[`${p}.skate`] = m.footSkateCmS; out[`${p}.gtSkate`] = m.gtFootSkateCmS; out[`${p}.pop`] = m.footPopCm;
     out[`${p}.mean`] = r.meanOfActivities[cond]?.[p]?.freeCm;
     for (const [a, act] of Object.entries(r.activities)) out[`${p}.${a}`] = act.conditions[cond]?.[p]?.freeCm;
   }
@@ -69,7 +70,7 @@ function main(argv: string[]): void {
     const r = runEvaluation({ databases: dbs, conditions, protocols: o.protocols ?? ['crossTrial', 'crossSubject'], params, split, inputModel: o.inputModel, device: { rate: o.rate, seed: o.seed, headNoise: o.noise[0], handNoise: o.noise[1], filter }, calibration: o.calibration, extras: extrasLoader() });
     const s = summary(r);
     const acts = Object.keys(r.activities);
-    console.log(`${JSON.stringify(point).padEnd(48)} | CT free ${f(s['crossTrial.free'])} lower ${f(s['crossTrial.lower'])} mean ${f(s['crossTrial.mean'])} [${acts.map((a) => `${a} ${f(s[`crossTrial.${a}`])}`).join(', ')}] jit× ${f(s['crossTrial.jitterRatio'])} | CS free ${f(s['crossSubject.free'])} lower ${f(s['crossSubject.lower'])} [${acts.map((a) => `${a} ${f(s[`crossSubject.${a}`])}`).join(', ')}] jit× ${f(s['crossSubject.jitterRatio'])} | ${r.seconds.toFixed(0)} s`);
+    console.log(`${JSON.stringify(point).padEnd(48)} | CT free ${f(s['crossTrial.free'])} lower ${f(s['crossTrial.lower'])} mean ${f(s['crossTrial.mean'])} [${acts.map((a) => `${a} ${f(s[`crossTrial.${a}`])}`).join(', ')}] jit× ${f(s['crossTrial.jitterRatio'])} skate ${f(s['crossTrial.skate'], 1)} pop ${f(s['crossTrial.pop'])} | CS free ${f(s['crossSubject.free'])} lower ${f(s['crossSubject.lower'])} [${acts.map((a) => `${a} ${f(s[`crossSubject.${a}`])}`).join(', ')}] jit× ${f(s['crossSubject.jitterRatio'])} skate ${f(s['crossSubject.skate'], 1)} pop ${f(s['crossSubject.pop'])} | ${r.seconds.toFixed(0)} s`);
     if (conditions.length > 1) {
       for (const c of conditions.slice(1)) {
         const t = summary(r, c);

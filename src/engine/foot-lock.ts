@@ -57,6 +57,16 @@ export interface FootLockParams {
    * is slow, faster when it is fast (the lock-in takes 3 × footLockTravel / speed then).
    */
   footLockTravel: number;
+  /**
+   * A foot also counts as planted while its lowest point (ankle or toes) is within this of the floor (m), with
+   * HEIGHT_BAND of hysteresis above it; 0 leaves it to the matched windows' contact labels alone.
+   */
+  footContactHeight: number;
+  /**
+   * Release a lock the leg cannot reach: the hip (lowered by the largest hip drop) further from the lock point
+   * than this × the leg's length (thigh + shin). Infinity: never for reach.
+   */
+  footReleaseReach: number;
   /** Release both feet while the head moves faster than this horizontally (m/s)… */
   footReleaseSpeed: number;
   /** …or turns faster than this about the vertical (rad/s). */
@@ -66,7 +76,11 @@ export interface FootLockParams {
 export const DEFAULT_FOOT_LOCK: FootLockParams = {
   footLock: true, footLeash: false, footContactToes: false, footLockOn: 0.6, footLockOff: 0.4, footReleaseDistance: 0.1, footBlendSeconds: 0.2,
   footMaxHipDrop: 0.03, footLockSpeed: 0.3, footLockTravel: 0.015, footLockPull: 0, footReleaseSpeed: 5, footReleaseTurn: 3,
+  footContactHeight: 0, footReleaseReach: Infinity,
 };
+
+/** Hysteresis of the height contact (m): on below footContactHeight, off above it plus this. */
+export const HEIGHT_BAND = 0.02;
 
 /** Inputs the caller fills before apply(): time step (s), the head's horizontal speed (m/s), its yaw (rad), the
  * smoothing step weight, and per foot the frame's raw blended contact weight (left, right). */
@@ -88,7 +102,11 @@ const LEGS = [
 export class FootLock {
   /** Per foot (0 left, 1 right): contact (the hysteresis flag), locked, blending (an offset is decaying). */
   readonly contact = new Uint8Array(2);
+  /** Per foot: the height contact (footContactHeight), part of `contact`. */
+  readonly low = new Uint8Array(2);
   readonly locked = new Uint8Array(2);
+  /** Per foot: the contact from the matched windows' labels (the weight's hysteresis), part of `contact`. */
+  readonly labelled = new Uint8Array(2);
   readonly blending = new Uint8Array(2);
   /** Per foot: the smoothed contact weight. */
   readonly weight = new Float64Array(2);
@@ -97,8 +115,11 @@ export class FootLock {
   /** Locks and releases since reset. */
   locks = 0;
   releases = 0;
-  /** Releases since reset by cause: contact ended, too far from the pose's foot, fast head motion, lock off. */
-  readonly releasedBy = new Int32Array(4);
+  /**
+   * Releases since reset by cause: contact ended, too far from the pose's foot, fast head motion, lock off, out
+   * of the leg's reach.
+   */
+  readonly releasedBy = new Int32Array(5);
   /** How far the hips were dropped this frame (m). */
   get hipDrop(): number { return this.f[F_DROP]; }
   /** Inputs (FL_*), filled by the caller each frame. */
@@ -107,10 +128,12 @@ export class FootLock {
   private readonly s = new Float64Array(2 * STRIDE);
   private readonly f = new Float64Array(F_SLOTS);
   private readonly args = new Float64Array(9);
+  /** The bone lengths of the frame being applied (apply's argument). */
+  private lengths: Float64Array = new Float64Array(0);
 
   reset(): void {
     this.s.fill(0);
-    this.contact.fill(0); this.locked.fill(0); this.blending.fill(0); this.weight.fill(0); this.releasedBy.fill(0);
+    this.contact.fill(0); this.low.fill(0); this.labelled.fill(0); this.locked.fill(0); this.blending.fill(0); this.weight.fill(0); this.releasedBy.fill(0);
     this.locks = 0; this.releases = 0;
     this.f.fill(0);
     this.f[F_YAW_OK] = 0;
@@ -132,6 +155,7 @@ export class FootLock {
     if (Number.isFinite(io[FL_YAW])) { f[F_LAST_YAW] = io[FL_YAW]; f[F_YAW_OK] = 1; }
     f[F_FAST] = io[FL_HEAD_SPEED] > p.footReleaseSpeed || Math.abs(yawRate) > p.footReleaseTurn ? 1 : 0;
     f[F_DT] = dt;
+    this.lengths = lengths;
     for (let foot = 0; foot < 2; foot++) this.decide(pose, foot, p);
     this.dropHips(pose, lengths, p);
     for (let foot = 0; foot < 2; foot++) this.place(pose, lengths, foot, p);
@@ -147,10 +171,16 @@ export class FootLock {
     const w = s[b + HAS] === 1 && sw >= 0 && sw <= 1 ? s[b + CW] + sw * (raw - s[b + CW]) : raw;
     s[b + CW] = Number.isFinite(w) ? w : 0;
     this.weight[foot] = s[b + CW];
-    if (this.contact[foot] === 0 && s[b + CW] > p.footLockOn) this.contact[foot] = 1;
-    else if (this.contact[foot] === 1 && s[b + CW] < p.footLockOff) this.contact[foot] = 0;
-
+    if (this.labelled[foot] === 0 && s[b + CW] > p.footLockOn) this.labelled[foot] = 1;
+    else if (this.labelled[foot] === 1 && s[b + CW] < p.footLockOff) this.labelled[foot] = 0;
     const px = pose[a], py = pose[a + 1], pz = pose[a + 2];
+    // The height contact: the pose's foot on the floor (its lowest point, ankle or toes), with hysteresis.
+    const lowest = Math.min(py, pose[3 * LEGS[foot][3] + 1]);
+    if (!(p.footContactHeight > 0)) this.low[foot] = 0;
+    else if (this.low[foot] === 0 && lowest < p.footContactHeight) this.low[foot] = 1;
+    else if (this.low[foot] === 1 && !(lowest < p.footContactHeight + HEIGHT_BAND)) this.low[foot] = 0;
+    this.contact[foot] = this.labelled[foot] | this.low[foot];
+
     this.target[3 * foot] = px; this.target[3 * foot + 1] = py; this.target[3 * foot + 2] = pz;
     const has = s[b + HAS] === 1;
     // The pose foot's velocity, and where the foot is now under last frame's target and offset.
@@ -190,13 +220,14 @@ export class FootLock {
       const dx = s[b + LX] - px, dz = s[b + LX + 2] - pz, R = p.footReleaseDistance;
       const d2 = dx * dx + dz * dz;
       const far = p.footLeash ? false : d2 > R * R;
+      const unreachable = !far && this.outOfReach(pose, foot, p);
       if (p.footLeash && d2 > R * R) {
         // On a leash: the lock point is dragged along, R behind the pose's foot, instead of let go.
         const k = R / Math.sqrt(d2);
         s[b + LX] = px + dx * k; s[b + LX + 2] = pz + dz * k;
       }
-      if (this.contact[foot] === 0 || free || far) {
-        this.releasedBy[!p.footLock ? 3 : this.f[F_FAST] === 1 ? 2 : far ? 1 : 0]++;
+      if (this.contact[foot] === 0 || free || far || unreachable) {
+        this.releasedBy[!p.footLock ? 3 : this.f[F_FAST] === 1 ? 2 : far ? 1 : unreachable ? 4 : 0]++;
         const f = this.f;
         f[F_CX] = ox; f[F_CY] = oy; f[F_CZ] = oz; f[F_DVX] = vx - vpx; f[F_DVY] = vy - vpy; f[F_DVZ] = vz - vpz;
         this.release(foot, p);
@@ -210,6 +241,17 @@ export class FootLock {
     s[b + DES + 1] = py + this.f[F_OY];
     s[b + DES + 2] = (lk ? s[b + LX + 2] : pz) + this.f[F_OZ];
     s[b + PF] = px; s[b + PF + 1] = py; s[b + PF + 2] = pz;
+  }
+
+  /** True when the hip, lowered by the largest hip drop, is further from the lock point than the reach allows. */
+  private outOfReach(pose: Float32Array, foot: number, p: FootLockParams): boolean {
+    if (!(p.footReleaseReach < Infinity)) return false;
+    const leg = LEGS[foot], h = 3 * leg[0], b = foot * STRIDE, L = this.lengths;
+    const reach = p.footReleaseReach * (L[leg[1]] + L[leg[2]]);
+    // The lock's height is the pose's own (this frame's, slot PF is last frame's until decide ends).
+    const dx = this.s[b + LX] - pose[h], dz = this.s[b + LX + 2] - pose[h + 2];
+    const dy = pose[h + 1] - Math.max(0, p.footMaxHipDrop) - pose[3 * leg[2] + 1];
+    return dx * dx + dy * dy + dz * dz > reach * reach;
   }
 
   /**
