@@ -299,6 +299,6 @@ export class DelayedSolver implements PoseSolver {
     const back = Math.min(this.delayFrames, this.count - 1);
     const s = (this.count - 1 - back) % n;
     this.shownSlot = s;
-    this.arms.apply(this.poses.subarray(s * POSE_FLOATS, (s + 1) * POSE_FLOATS), input, out, this.times[s]);
+    this.arms.apply(this.poses.subarray(s * POSE_FLOATS, (s + 1) * POSE_FLOATS), input, out, this.times[s], this.feet[s]);
   }
 }

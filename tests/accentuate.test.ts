@@ -265,6 +265,39 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(world).toBeLessThan(headRelative - 0.005);
   });
 
+  it('a weaker pull on the legs (smoothLegPull < 1) keeps a held-out boxer\'s planted feet stiller', () => {
+    const db = load('boxing');
+    const held = 0, subject = db.meta.clips[held].subject;
+    const keep = new Uint8Array(db.windows);
+    for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === subject ? 0 : 1;
+    // Mean horizontal ankle speed (m/s) over the frames where the truth's ankle is planted (eval/metrics.ts's rule).
+    const skate = (smoothLegPull: number) => {
+      const engine = createEngine(db, { params: { smoothLegPull, footLock: false } });
+      engine.keepWindows(keep);
+      engine.setBody({ height: db.meta.subjects[subject].height, armSpan: 0 });
+      const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), prev = new Float32Array(POSE_FLOATS);
+      const truth = new Float32Array(POSE_FLOATS), prevTruth = new Float32Array(POSE_FLOATS);
+      let sum = 0, n = 0;
+      for (let f = 0; f < db.meta.clips[held].frames; f++) {
+        clipInputFrame(db, held, f, input);
+        engine.solve(input, out);
+        clipWorldPose(db, held, f, truth);
+        if (f > 0) {
+          for (const j of [J.leftFoot, J.rightFoot]) {
+            const i = 3 * j;
+            if (!(Math.hypot(truth[i] - prevTruth[i], truth[i + 2] - prevTruth[i + 2]) * 90 < 0.15 && truth[i + 1] < 0.15)) continue;
+            sum += Math.hypot(out[i] - prev[i], out[i + 2] - prev[i + 2]) * 90; n++;
+          }
+        }
+        prev.set(out); prevTruth.set(truth);
+      }
+      expect(n).toBeGreaterThan(500);
+      return sum / n;
+    };
+    const full = skate(1), weak = skate(0.6);
+    expect(weak).toBeLessThan(0.9 * full);
+  });
+
   it('parameters given at construction are clamped like live ones (k within the scratch arrays)', () => {
     const db = load('boxing');
     const engine = createEngine(db, { params: { kLeft: 500, kRight: 0, strength: 7 } });

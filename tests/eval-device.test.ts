@@ -176,3 +176,43 @@ describe('the arm re-solve keeps standing feet on the floor', () => {
   });
 });
 
+
+describe('the arm re-solve holds a foot the Worker has locked', () => {
+  it('a locked foot is not moved with the head (faded in over HOLD_SECONDS); a free one is', async () => {
+    const { FOOT_LOCKED_L } = await import('../src/engine/foot-lock.ts');
+    const { HOLD_SECONDS } = await import('../src/engine/arm-resolve.ts');
+    const ik = new IkSolver({ height: 1.7, armSpan: 0 });
+    const f = createInputFrame(), pose = new Float32Array(POSE_FLOATS), out = new Float32Array(POSE_FLOATS);
+    f[IN_HEAD_POS + 1] = 1.5; f[IN_LEFT_TRACKED] = 0; f[IN_RIGHT_TRACKED] = 0;
+    for (let t = 0; t < 60; t++) { f[IN_TIME] = t / 90; ik.solve(f, pose); }
+    const len = (p: Float32Array, a: number, b: number) => Math.hypot(p[3 * a] - p[3 * b], p[3 * a + 1] - p[3 * b + 1], p[3 * a + 2] - p[3 * b + 2]);
+    const arms = new ArmResolver();
+    const frames = Math.ceil(HOLD_SECONDS * 90) + 2;
+    const now = Float64Array.from(f);
+    let firstMove = NaN;
+    for (let k = 0; k < frames; k++) {
+      // Each frame the head is 2 cm right of the pose the Worker answered with.
+      const answered = Float64Array.from(f);
+      answered[IN_TIME] = 1 + k / 90;
+      arms.remember(answered);
+      now.set(answered);
+      now[IN_TIME] = answered[IN_TIME] + 1 / 90;
+      now[IN_HEAD_POS] = pose[3 * J.head] + 0.02;
+      arms.apply(pose, now, out, answered[IN_TIME], FOOT_LOCKED_L);
+      if (k === 0) firstMove = out[3 * J.leftFoot] - pose[3 * J.leftFoot];
+    }
+    // Faded in: at first still mostly moved with the head, at the end held where the Worker put it.
+    expect(firstMove).toBeGreaterThan(0.015);
+    expect(out[3 * J.leftFoot]).toBeCloseTo(pose[3 * J.leftFoot], 4);
+    expect(out[3 * J.leftFoot + 2]).toBeCloseTo(pose[3 * J.leftFoot + 2], 4);
+    expect(out[3 * J.leftToes] - out[3 * J.leftFoot]).toBeCloseTo(pose[3 * J.leftToes] - pose[3 * J.leftFoot], 4);
+    expect(len(out, J.leftUpperLeg, J.leftLowerLeg)).toBeCloseTo(len(pose, J.leftUpperLeg, J.leftLowerLeg), 4);
+    expect(len(out, J.leftLowerLeg, J.leftFoot)).toBeCloseTo(len(pose, J.leftLowerLeg, J.leftFoot), 4);
+    // The hip and the free (right) foot moved with the head.
+    expect(out[3 * J.leftUpperLeg] - pose[3 * J.leftUpperLeg]).toBeCloseTo(0.02, 5);
+    expect(out[3 * J.rightFoot] - pose[3 * J.rightFoot]).toBeCloseTo(0.02, 5);
+    // Released (no lock bits): the hold fades out and the foot follows the head again.
+    for (let k = 0; k < frames; k++) { now[IN_TIME] += 1 / 90; arms.apply(pose, now, out, NaN, 0); }
+    expect(out[3 * J.leftFoot] - pose[3 * J.leftFoot]).toBeCloseTo(0.02, 5);
+  });
+});

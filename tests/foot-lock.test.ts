@@ -145,7 +145,7 @@ describe('foot lock on synthetic stances', () => {
     // need the hips 3.6 cm lower.
     const rise = (t: number, m: number[]) => { m[0] = Math.min(0.25, Math.max(0, t - 0.2) * 0.5); m[1] = 0; m[2] = 0; }; // locks standing, then moves
     const fl = new FootLock();
-    const p = { ...DEFAULT_FOOT_LOCK, footReleaseDistance: 0.3, footLockPull: 0 };
+    const p = { ...DEFAULT_FOOT_LOCK, footReleaseDistance: 0.3, footLockPull: 0, footReleaseReach: Infinity };
     const m = [0, 0, 0];
     let maxDrop = 0;
     for (let f = 0; f < 120; f++) {
@@ -160,6 +160,39 @@ describe('foot lock on synthetic stances', () => {
     expect(maxDrop).toBeLessThanOrEqual(p.footMaxHipDrop + 1e-12);
     // Without the bound the same motion would have needed more.
     expect(0.824 - Math.sqrt(0.823 ** 2 - 0.25 ** 2)).toBeGreaterThan(p.footMaxHipDrop);
+  });
+
+  it('a lock the leg cannot reach (even with the hips dropped) is released, not dragged along by the hip', () => {
+    // The body moves 40 cm sideways in 0.8 s, away from the locked feet: beyond the reach of the legs.
+    const away = (t: number, m: number[]) => { m[0] = Math.min(0.4, Math.max(0, t - 0.2) * 0.5); m[1] = 0; m[2] = 0; };
+    for (const footReleaseReach of [1, Infinity]) {
+      const fl = new FootLock();
+      const p = { ...DEFAULT_FOOT_LOCK, footReleaseDistance: 0.5, footLockPull: 0, footReleaseReach };
+      const m = [0, 0, 0];
+      let dragged = 0, held: number[] | null = null;
+      for (let f = 0; f < 150; f++) {
+        away(f * DT, m);
+        const pose = new Float32Array(POSE_FLOATS);
+        translate(REST, m[0], m[1], m[2], pose);
+        fl.io.set([DT, 0, 0, 1, 1, 1, 1]);
+        fl.apply(pose, LENGTHS, p);
+        const a = A(0);
+        if (fl.locked[0] === 1 && fl.blending[0] === 0) {
+          held ??= [pose[a], pose[a + 2]];
+          // The lock holds x and z; the height is the pose's own (REST's ankle height: the body moves sideways only).
+          dragged = Math.max(dragged, Math.hypot(pose[a] - held[0], pose[a + 1] - REST[a + 1], pose[a + 2] - held[1]));
+        } else if (fl.locked[0] === 0) held = null;
+      }
+      if (footReleaseReach === 1) {
+        // Released for reach, and while it held, the ankle stayed on its point.
+        expect(fl.releasedBy[4]).toBeGreaterThan(0);
+        expect(dragged).toBeLessThan(0.001);
+      } else {
+        // Without the reach release the ankle is left short of its point: the hip drags it along and up.
+        expect(fl.releasedBy[4]).toBe(0);
+        expect(dragged).toBeGreaterThan(0.05);
+      }
+    }
   });
 
   it('a fast turn of the head releases both feet; the contact hysteresis ignores a weight that wobbles between the thresholds', () => {

@@ -42,7 +42,7 @@ export const AUTO = 'auto';
 export const DEFAULT_SETTINGS: Settings = {
   database: null, avatars: 'both', legs: true, mirror: true, debug: false, strength: 1, height: 1.7, armSpan: 0, family: 'walk', style: 'normal',
   exaggeration: 1, seated: false, seatedHeadY: 0, seatedTravel: 'area', crossfade: 0.5, autoMood: false,
-  footLock: true, footRelease: 0.1, footBlend: 0.2,
+  footLock: true, footRelease: 0.2, footBlend: 0.2,
 };
 
 /** The slider items: id → the setting's value as a 0…1 position, and back (rounded to the slider's step). */

@@ -66,6 +66,14 @@ export interface AccentParams extends FootLockParams {
    * planted while the user's head sways (the rest of the body hangs from the head).
    */
   smoothLegsInWorld: boolean;
+  /**
+   * With smoothLegsInWorld: the knees, ankles and toes are pulled towards the frame's blend at this fraction
+   * (0…1] of the rest of the pose's smoothing weight. Below 1 the legs keep more of their world-space
+   * prediction — a foot the matched clips keep planted stays where it is while the head sways over it — and
+   * the blend, hung from the head, corrects them only slowly (a complementary filter: the clips' own leg
+   * motion at high frequencies, the head-hung pose at low ones).
+   */
+  smoothLegPull: number;
 }
 
 /**
@@ -75,7 +83,7 @@ export interface AccentParams extends FootLockParams {
  */
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
   kLeft: 20, kRight: 20, threshold: 20, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
-  smoothScale: 3, smoothMin: 0.2, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, headScale: true, smoothPredict: true, smoothLegsInWorld: true,
+  smoothScale: 3, smoothMin: 0.2, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, headScale: true, smoothPredict: true, smoothLegsInWorld: true, smoothLegPull: 0.6,
   ...DEFAULT_FOOT_LOCK,
 };
 
@@ -219,6 +227,8 @@ export class Accentuator implements PoseSolver {
   private hasHead = false;
   /** The input head's displacement since the last frame (m), for smoothLegsInWorld. */
   private readonly headStep = new Float64Array(3);
+  /** The smoothed legs before this frame's pull (smoothLegPull). */
+  private readonly legPrev = new Float32Array(3 * WORLD_LEG_JOINTS.length);
 
   constructor(db: MotionDatabase, opts: AccentuatorOptions) {
     this.db = db;
@@ -530,7 +540,20 @@ export class Accentuator implements PoseSolver {
       blendPoses(this.candidateMotion[0], this.weights[0], nl, this.candidateMotion[1], this.weights[1], nr, this.motion);
     }
     if (!this.hasSmoothed || !P.smooth) { this.smoothed.set(this.blended); this.hasSmoothed = true; }
-    else ewmaStep(this.smoothed, this.blended, mw, MW_STEP_WEIGHT);
+    else {
+      const legs = P.smoothPredict && P.smoothLegsInWorld && P.smoothLegPull < 1;
+      if (legs) for (let k = 0; k < WORLD_LEG_JOINTS.length; k++) for (let c = 0; c < 3; c++) this.legPrev[3 * k + c] = this.smoothed[3 * WORLD_LEG_JOINTS[k] + c];
+      ewmaStep(this.smoothed, this.blended, mw, MW_STEP_WEIGHT);
+      if (legs) {
+        const w = Math.max(0, P.smoothLegPull) * mw[MW_STEP_WEIGHT];
+        for (let k = 0; k < WORLD_LEG_JOINTS.length; k++) {
+          for (let c = 0; c < 3; c++) {
+            const i = 3 * WORLD_LEG_JOINTS[k] + c, prev = this.legPrev[3 * k + c];
+            this.smoothed[i] = prev + w * (this.blended[i] - prev);
+          }
+        }
+      }
+    }
   }
 
   /**

@@ -4,7 +4,10 @@
 // camera and the controllers are drawn from the current frame's XR poses. Where the user looks
 // hardest — their hands — a frame of lag would show. So before drawing, the Worker's pose is
 //   1. moved with the head: translated by (current head joint − the pose's head joint), except that feet
-//      standing on the floor are not pushed through it;
+//      standing on the floor are not pushed through it, and a foot the Worker's foot lock holds (the
+//      footStateBits sent with the pose) is not moved horizontally — the leg is re-solved from the moved hip
+//      onto it — so a planted foot does not slide by the head's motion since the answered input; the hold
+//      fades in and out over HOLD_SECONDS, so neither a lock nor a release jumps by a head step;
 //   2. given back its accentuation: each wrist goes to the *current* wrist target plus the offset
 //      the Worker put between its wrist and the input wrist of the frame it answered (clamped, so a
 //      wild pose can't carry the hand away from the controller);
@@ -22,6 +25,14 @@
 import { IN_HEAD_POS, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS } from './types.ts';
 import { J, POSE_FLOATS } from './skeleton.ts';
 import { solveTwoBone } from './ik/index.ts';
+import { FOOT_LOCKED_L, FOOT_LOCKED_R } from './foot-lock.ts';
+
+const LEGS = [
+  [J.leftUpperLeg, J.leftLowerLeg, J.leftFoot, J.leftToes, FOOT_LOCKED_L],
+  [J.rightUpperLeg, J.rightLowerLeg, J.rightFoot, J.rightToes, FOOT_LOCKED_R],
+] as const;
+/** Seconds over which a locked foot's hold (not following the head) fades in, and out after its release. */
+export const HOLD_SECONDS = 0.1;
 
 /** Largest accentuation offset carried from the Worker's wrist to the current controller (m). */
 export const MAX_HAND_OFFSET = 0.04;
@@ -48,13 +59,18 @@ export class ArmResolver {
     this.count++;
   }
 
-  reset(): void { this.count = 0; }
+  /** Per foot: how far it is held rather than moved with the head (0…1), and the time of the last apply(). */
+  private readonly hold = new Float64Array(2);
+  private lastNow = NaN;
+
+  reset(): void { this.count = 0; this.hold.fill(0); this.lastNow = NaN; }
 
   /**
    * out = the Worker's pose brought to the current frame (see the file comment). `current` is the
-   * input frame of this frame. out may not alias pose.
+   * input frame of this frame. out may not alias pose. `feet`: the foot lock's state that came with the pose
+   * (footStateBits; 0 when unknown).
    */
-  apply(pose: Float32Array, current: Float64Array, out: Float32Array, answeredTime = NaN): void {
+  apply(pose: Float32Array, current: Float64Array, out: Float32Array, answeredTime = NaN, feet = 0): void {
     out.set(pose.subarray(0, POSE_FLOATS));
     const h = 3 * J.head;
     const px = pose[h], py = pose[h + 1], pz = pose[h + 2];
@@ -84,6 +100,7 @@ export class ArmResolver {
     if (Number.isFinite(sx + sy + sz)) {
       for (let i = 0; i < POSE_FLOATS; i += 3) { out[i] += sx; out[i + 1] += sy; out[i + 2] += sz; }
     }
+    this.holdFeet(pose, out, feet, current[IN_TIME], sx, sz);
 
     // 2 + 3. Each tracked arm to the current controller, with the Worker's accentuation offset.
     for (const arm of ARMS) {
@@ -104,6 +121,26 @@ export class ArmResolver {
       // Bend goal: the pose's own elbow (solveTwoBone takes a point; only its offset perpendicular to
       // shoulder → target matters), so the arm keeps its style.
       solveTwoBone(out, a, b, c, gx, gy, gz, out[3 * b], out[3 * b + 1], out[3 * b + 2], upper, lower);
+    }
+  }
+
+  /** Locked feet held back from the head's horizontal motion (sx, sz) by their hold weight, the legs re-solved. */
+  private holdFeet(pose: Float32Array, out: Float32Array, feet: number, now: number, sx: number, sz: number): void {
+    let dt = now - this.lastNow;
+    this.lastNow = now;
+    if (!(dt > 0 && dt < 1)) dt = 1 / 90;
+    const step = dt / HOLD_SECONDS;
+    for (let k = 0; k < 2; k++) {
+      const [hip, knee, ankle, toes, bit] = LEGS[k];
+      const h = (feet & bit) !== 0 ? Math.min(1, this.hold[k] + step) : Math.max(0, this.hold[k] - step);
+      this.hold[k] = h;
+      if (!(h > 0) || !Number.isFinite(sx + sz)) continue;
+      const upper = dist(pose, hip, knee), lower = dist(pose, knee, ankle);
+      if (!(upper > 1e-4 && lower > 1e-4)) continue;
+      const a = 3 * ankle, t = 3 * toes;
+      const tx = out[t] - out[a], ty = out[t + 1] - out[a + 1], tz = out[t + 2] - out[a + 2];
+      solveTwoBone(out, hip, knee, ankle, out[a] - h * sx, out[a + 1], out[a + 2] - h * sz, out[3 * knee], out[3 * knee + 1], out[3 * knee + 2], upper, lower);
+      out[t] = out[a] + tx; out[t + 1] = out[a + 1] + ty; out[t + 2] = out[a + 2] + tz;
     }
   }
 }

@@ -12,8 +12,10 @@
 //   world position is held there and the leg is re-solved by the engine's two-bone IK, the knee bending
 //   towards the pose's knee; the toes keep the direction they had when the foot landed;
 // - release when contact ends, when the lock point is further than `footReleaseDistance` from where the pose
-//   wants the foot, when the head moves faster than `footReleaseSpeed` or turns faster than `footReleaseTurn`
-//   (a step, a spin), or when the lock is switched off;
+//   wants the foot, when the leg cannot reach it (the hip, lowered by the largest hip drop, further from it
+//   than `footReleaseReach` × thigh + shin: IK would otherwise leave the ankle short, dragged by the hip),
+//   when the head moves faster than `footReleaseSpeed` or turns faster than `footReleaseTurn` (a step, a
+//   spin), or when the lock is switched off;
 // - inertialization at every switch: the offset between where the foot is and where its new target is, and
 //   the difference of their velocities, decay to zero over exactly `footBlendSeconds` by a cubic Hermite
 //   curve, so neither a lock nor a release moves the foot by more than its own speed in a frame;
@@ -58,11 +60,6 @@ export interface FootLockParams {
    */
   footLockTravel: number;
   /**
-   * A foot also counts as planted while its lowest point (ankle or toes) is within this of the floor (m), with
-   * HEIGHT_BAND of hysteresis above it; 0 leaves it to the matched windows' contact labels alone.
-   */
-  footContactHeight: number;
-  /**
    * Release a lock the leg cannot reach: the hip (lowered by the largest hip drop) further from the lock point
    * than this × the leg's length (thigh + shin). Infinity: never for reach.
    */
@@ -74,13 +71,10 @@ export interface FootLockParams {
 }
 
 export const DEFAULT_FOOT_LOCK: FootLockParams = {
-  footLock: true, footLeash: false, footContactToes: false, footLockOn: 0.6, footLockOff: 0.4, footReleaseDistance: 0.1, footBlendSeconds: 0.2,
+  footLock: true, footLeash: false, footContactToes: false, footLockOn: 0.6, footLockOff: 0.4, footReleaseDistance: 0.2, footBlendSeconds: 0.2,
   footMaxHipDrop: 0.03, footLockSpeed: 0.3, footLockTravel: 0.015, footLockPull: 0, footReleaseSpeed: 5, footReleaseTurn: 3,
-  footContactHeight: 0, footReleaseReach: Infinity,
+  footReleaseReach: 1,
 };
-
-/** Hysteresis of the height contact (m): on below footContactHeight, off above it plus this. */
-export const HEIGHT_BAND = 0.02;
 
 /** Inputs the caller fills before apply(): time step (s), the head's horizontal speed (m/s), its yaw (rad), the
  * smoothing step weight, and per foot the frame's raw blended contact weight (left, right). */
@@ -102,11 +96,7 @@ const LEGS = [
 export class FootLock {
   /** Per foot (0 left, 1 right): contact (the hysteresis flag), locked, blending (an offset is decaying). */
   readonly contact = new Uint8Array(2);
-  /** Per foot: the height contact (footContactHeight), part of `contact`. */
-  readonly low = new Uint8Array(2);
   readonly locked = new Uint8Array(2);
-  /** Per foot: the contact from the matched windows' labels (the weight's hysteresis), part of `contact`. */
-  readonly labelled = new Uint8Array(2);
   readonly blending = new Uint8Array(2);
   /** Per foot: the smoothed contact weight. */
   readonly weight = new Float64Array(2);
@@ -133,7 +123,7 @@ export class FootLock {
 
   reset(): void {
     this.s.fill(0);
-    this.contact.fill(0); this.low.fill(0); this.labelled.fill(0); this.locked.fill(0); this.blending.fill(0); this.weight.fill(0); this.releasedBy.fill(0);
+    this.contact.fill(0); this.locked.fill(0); this.blending.fill(0); this.weight.fill(0); this.releasedBy.fill(0);
     this.locks = 0; this.releases = 0;
     this.f.fill(0);
     this.f[F_YAW_OK] = 0;
@@ -171,16 +161,10 @@ export class FootLock {
     const w = s[b + HAS] === 1 && sw >= 0 && sw <= 1 ? s[b + CW] + sw * (raw - s[b + CW]) : raw;
     s[b + CW] = Number.isFinite(w) ? w : 0;
     this.weight[foot] = s[b + CW];
-    if (this.labelled[foot] === 0 && s[b + CW] > p.footLockOn) this.labelled[foot] = 1;
-    else if (this.labelled[foot] === 1 && s[b + CW] < p.footLockOff) this.labelled[foot] = 0;
-    const px = pose[a], py = pose[a + 1], pz = pose[a + 2];
-    // The height contact: the pose's foot on the floor (its lowest point, ankle or toes), with hysteresis.
-    const lowest = Math.min(py, pose[3 * LEGS[foot][3] + 1]);
-    if (!(p.footContactHeight > 0)) this.low[foot] = 0;
-    else if (this.low[foot] === 0 && lowest < p.footContactHeight) this.low[foot] = 1;
-    else if (this.low[foot] === 1 && !(lowest < p.footContactHeight + HEIGHT_BAND)) this.low[foot] = 0;
-    this.contact[foot] = this.labelled[foot] | this.low[foot];
+    if (this.contact[foot] === 0 && s[b + CW] > p.footLockOn) this.contact[foot] = 1;
+    else if (this.contact[foot] === 1 && s[b + CW] < p.footLockOff) this.contact[foot] = 0;
 
+    const px = pose[a], py = pose[a + 1], pz = pose[a + 2];
     this.target[3 * foot] = px; this.target[3 * foot + 1] = py; this.target[3 * foot + 2] = pz;
     const has = s[b + HAS] === 1;
     // The pose foot's velocity, and where the foot is now under last frame's target and offset.

@@ -72,7 +72,7 @@ export class LiveSource implements FrameSource {
     const s = this.settings, choice = s.avatars;
     const cmShown = fresh && choice !== 'ik';
     const ikShown = choice !== 'coolmoves' || !cmShown;
-    if (cmShown && latest) this.arms.apply(latest.pose, input, out.coolmoves, latest.inputTime);
+    if (cmShown && latest) this.arms.apply(latest.pose, input, out.coolmoves, latest.inputTime, latest.feet);
 
     out.seq = (out.seq + 1) >>> 0;
     out.input.set(input);
