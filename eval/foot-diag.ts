@@ -16,7 +16,7 @@ import { DEFAULT_ACCENT_PARAMS, type AccentParams } from '../src/engine/accentua
 import { J, JOINT_COUNT, PARENTS, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { FL_DT, FL_HEAD_SPEED, FL_MIX, FL_STEP_WEIGHT, FL_WEIGHT_L, FL_YAW, FOOT_BLEND_L, FOOT_CONTACT_L, FOOT_LOCKED_L, FootLock } from '../src/engine/foot-lock.ts';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
-import { INPUT_FLOATS } from '../src/engine/types.ts';
+import { IN_HEAD_POS, INPUT_FLOATS } from '../src/engine/types.ts';
 import { extrasLoader, loadDatabases, parseArgs } from './cli.ts';
 import { planTasks, type EvalDatabase } from './runner.ts';
 import { DEFAULT_DEVICE, DelayedSolver, deviceRecording } from './device.ts';
@@ -174,7 +174,7 @@ function oracleLock(key: string, engine: EngineSession, db: MotionDatabase, inne
     const io = fl.io;
     io[FL_DT] = 1 / 90; io[FL_STEP_WEIGHT] = 1; io[FL_MIX] = 1; io[FL_YAW] = 0;
     const h = t * INPUT_FLOATS, hp = Math.max(0, t - 1) * INPUT_FLOATS;
-    io[FL_HEAD_SPEED] = Math.hypot(input[h] - input[hp], input[h + 2] - input[hp + 2]) * 90;
+    io[FL_HEAD_SPEED] = Math.hypot(input[h + IN_HEAD_POS] - input[hp + IN_HEAD_POS], input[h + IN_HEAD_POS + 2] - input[hp + IN_HEAD_POS + 2]) * 90;
     for (let foot = 0; foot < 2; foot++) {
       const i = 3 * (foot === 0 ? J.leftFoot : J.rightFoot), g = t * POSE_FLOATS, gp = Math.max(0, t - 1) * POSE_FLOATS;
       const gs = Math.hypot(truth[g + i] - truth[gp + i], truth[g + i + 2] - truth[gp + i + 2]) * 90;
@@ -223,7 +223,7 @@ function signalStats(key: string, truth: Float32Array, input: Float64Array, targ
   const add = (name: string, pred: boolean, gt: boolean) => { const c = (S[name] ??= [0, 0, 0]); if (pred && gt) c[0]++; if (pred) c[1]++; if (gt) c[2]++; };
   for (let t = 1; t < frames; t++) {
     const o = t * POSE_FLOATS, h = t * INPUT_FLOATS, hp = h - INPUT_FLOATS;
-    const head = Math.hypot(input[h] - input[hp], input[h + 2] - input[hp + 2]) * 90;
+    const head = Math.hypot(input[h + IN_HEAD_POS] - input[hp + IN_HEAD_POS], input[h + IN_HEAD_POS + 2] - input[hp + IN_HEAD_POS + 2]) * 90;
     for (let foot = 0; foot < 2; foot++) {
       const i = 3 * (foot === 0 ? J.leftFoot : J.rightFoot);
       const gs = Math.hypot(truth[o + i] - truth[o - POSE_FLOATS + i], truth[o + i + 2] - truth[o - POSE_FLOATS + i + 2]) * 90;

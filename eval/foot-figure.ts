@@ -1,12 +1,14 @@
-// Before/after figure of the foot lock (engine/foot-lock.ts): one held-out clip replayed with the lock off
-// and on, the left ankle's horizontal path over time against the ground truth's, the frames the lock held
-// shaded. Writes docs/results/foot-trajectory.svg.
+// Before/after figure of the feet (engine/foot-lock.ts, accentuate.ts smoothLegPull): one held-out clip replayed
+// with the first foot lock's parameters (BEFORE) and with today's defaults, the left ankle's horizontal path over
+// time against the ground truth's, the frames today's lock held shaded; the caption gives each one's skate and
+// the lock-off skate. Writes docs/results/foot-trajectory.svg.
 //
-//   npm run -s build:node && node .build/eval/foot-figure.js [--db basketball] [--clip 3] [--seconds 4]
+//   npm run -s build:node && node .build/eval/foot-figure.js [--db boxing] [--clip 0] [--seconds 6]
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join, resolve } from 'node:path';
 import { readMotionDatabase } from '../src/engine/motiondb.ts';
 import { createEngine } from '../src/engine/session.ts';
+import type { AccentParams } from '../src/engine/accentuate.ts';
 import { J, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { FOOT_LOCKED_L } from '../src/engine/foot-lock.ts';
 import { recordSegment, solveRecording } from './replay.ts';
@@ -14,18 +16,20 @@ import { escapeXml } from './charts.ts';
 
 const ROOT = resolve(import.meta.dirname, '..', '..');
 const arg = (name: string, dflt: string) => { const i = process.argv.indexOf(`--${name}`); return i > 0 ? process.argv[i + 1] : dflt; };
-const dbName = arg('db', 'basketball'), clip = Number(arg('clip', '3')), seconds = Number(arg('seconds', '4'));
+const dbName = arg('db', 'boxing'), clip = Number(arg('clip', '0')), seconds = Number(arg('seconds', '6'));
+/** The first foot lock (issue 11's first cut): a 10 cm release radius, no reach release, the legs pulled onto the blend like the rest. */
+const BEFORE: Partial<AccentParams> = { footReleaseDistance: 0.1, footReleaseReach: Infinity, smoothLegPull: 1 };
 
 const db = readMotionDatabase(readFileSync(join(ROOT, 'public', 'motiondb', `${dbName}.cmdb`)));
 const c = db.meta.clips[clip];
 const rec = recordSegment(db, { clip, start: 0, end: Math.min(c.frames, Math.round(seconds * 90)) });
-const run = (footLock: boolean) => {
-  const e = createEngine(db, { params: { footLock } });
+const run = (params: Partial<AccentParams>) => {
+  const e = createEngine(db, { params });
   e.excludeClip(clip); // the clip is held out: none of its windows can be matched
   e.setBody({ height: db.meta.subjects[c.subject].height, armSpan: 0 });
   return solveRecording(e, rec);
 };
-const off = run(false), on = run(true);
+const off = run({ footLock: false }), before = run(BEFORE), on = run({});
 const a = 3 * J.leftFoot, F = rec.frames;
 // The horizontal axis the truth's ankle moves most along, so one line shows the sliding.
 let mx = 0, mz = 0;
@@ -40,8 +44,8 @@ const ang = 0.5 * Math.atan2(2 * sxz, sxx - szz), ux = Math.cos(ang), uz = Math.
 const along = (p: ArrayLike<number>, t: number) => (p[t * POSE_FLOATS + a] - mx) * ux + (p[t * POSE_FLOATS + a + 2] - mz) * uz;
 const series = [
   { name: 'ground truth', color: '#222', dash: '', get: (t: number) => along(rec.truth, t) },
-  { name: 'foot lock off', color: '#d9534f', dash: '6 4', get: (t: number) => along(off.poses, t) },
-  { name: 'foot lock on', color: '#2a7ae2', dash: '', get: (t: number) => along(on.poses, t) },
+  { name: 'before', color: '#d9534f', dash: '6 4', get: (t: number) => along(before.poses, t) },
+  { name: 'now', color: '#2a7ae2', dash: '', get: (t: number) => along(on.poses, t) },
 ];
 let lo = Infinity, hi = -Infinity;
 for (const s of series) for (let t = 0; t < F; t++) { const v = s.get(t); lo = Math.min(lo, v); hi = Math.max(hi, v); }
@@ -80,7 +84,7 @@ const skate = (p: Float32Array) => {
   }
   return (100 * s) / Math.max(1, n);
 };
-const caption = `left-ankle skate while the truth's is planted: off ${skate(off.poses).toFixed(1)} cm/s, on ${skate(on.poses).toFixed(1)} cm/s`;
+const caption = `left-ankle skate while the truth's is planted: before ${skate(before.poses).toFixed(1)} cm/s, now ${skate(on.poses).toFixed(1)} cm/s (lock off ${skate(off.poses).toFixed(1)})`;
 out.push(`<text x="${L}" y="${H - 8}">${escapeXml(caption)}</text>`, '</svg>');
 const file = join(ROOT, 'docs', 'results', 'foot-trajectory.svg');
 writeFileSync(file, out.join('\n') + '\n');
