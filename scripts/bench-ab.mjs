@@ -23,7 +23,8 @@ execFileSync(tsc, ['-p', join(root, 'tsconfig.node.json')], { stdio: 'inherit' }
 const refDir = join(root, '.build-ab', args.ref.replace(/[^\w.-]/g, '_'));
 rmSync(refDir, { recursive: true, force: true });
 mkdirSync(refDir, { recursive: true });
-const tar = execFileSync('git', ['-C', root, 'archive', args.ref, 'src/engine', 'bench', 'eval', 'tsconfig.node.json']);
+// All of src: the eval and bench import the stream, recording and relay modules too.
+const tar = execFileSync('git', ['-C', root, 'archive', args.ref, 'src', 'bench', 'eval', 'tsconfig.node.json'], { maxBuffer: 1 << 30 });
 execFileSync('tar', ['-x', '-C', refDir], { input: tar });
 if (!existsSync(join(refDir, 'node_modules'))) symlinkSync(join(root, 'node_modules'), join(refDir, 'node_modules'));
 execFileSync(tsc, ['-p', join(refDir, 'tsconfig.node.json')], { stdio: 'inherit' });
