@@ -298,6 +298,35 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(weak).toBeLessThan(0.9 * full);
   });
 
+  it('running in place under clips that run forward: with the legs\' travel high-pass the feet stay on the floor', () => {
+    const db = load('running');
+    const clip = 0, c = db.meta.clips[clip];
+    // The share of frames (after the first second) with a foot (ankle or toes) within 5 cm of the floor, the
+    // head held where it started: the clips' forward travel, left in the legs' world prediction, lifts them off it.
+    const grounded = (smoothLegTravelSeconds: number) => {
+      const engine = createEngine(db, { params: { smoothLegTravelSeconds } });
+      engine.excludeClip(clip);
+      engine.setBody({ height: db.meta.subjects[c.subject].height, armSpan: 0 });
+      const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS);
+      let x0 = 0, z0 = 0, down = 0, n = 0;
+      for (let f = 0; f < c.frames; f++) {
+        clipInputFrame(db, clip, f, input);
+        const hx = input[IN_HEAD_POS], hz = input[IN_HEAD_POS + 2];
+        if (f === 0) { x0 = hx; z0 = hz; }
+        for (const at of [IN_HEAD_POS, IN_LEFT_POS, IN_RIGHT_POS]) { input[at] -= hx - x0; input[at + 2] -= hz - z0; }
+        engine.solve(input, out);
+        if (f < 90) continue;
+        const low = Math.min(out[3 * J.leftFoot + 1], out[3 * J.leftToes + 1], out[3 * J.rightFoot + 1], out[3 * J.rightToes + 1]);
+        if (low < 0.05) down++;
+        n++;
+      }
+      return down / n;
+    };
+    const highPass = grounded(4), none = grounded(1e9);
+    expect(highPass).toBeGreaterThan(0.5);
+    expect(highPass).toBeGreaterThan(none + 0.1);
+  });
+
   it('parameters given at construction are clamped like live ones (k within the scratch arrays)', () => {
     const db = load('boxing');
     const engine = createEngine(db, { params: { kLeft: 500, kRight: 0, strength: 7 } });

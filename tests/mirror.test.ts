@@ -114,9 +114,10 @@ describe('mirror', () => {
       const clip = db.meta.clips.reduce((best, c, i) => (c.frames > db.meta.clips[best].frames ? i : best), 0);
       const keep = new Uint8Array(db.windows);
       for (let w = n; w < 2 * n; w++) keep[w] = db.windowClip[w] === clip ? 1 : 0;
-      // The foot lock holds a planted foot where it first touched, so it is off: this checks the mirror alone;
-      // the subject's own META height is the database's convention, so no head-to-head scaling either.
-      const engine = createEngine(db, { params: { kLeft: 1, kRight: 1, footLock: false, headScale: false } });
+      // The foot lock holds a planted foot where it first touched, and the legs' weaker pull (smoothLegPull) lets
+      // them lag the blend, so both are off: this checks the mirror alone; the subject's own META height is the
+      // database's convention, so no head-to-head scaling either.
+      const engine = createEngine(db, { params: { kLeft: 1, kRight: 1, footLock: false, smoothLegPull: 1, headScale: false } });
       engine.keepWindows(keep);
       const c = db.meta.clips[clip];
       engine.setBody({ height: db.meta.subjects[c.subject].height, armSpan: 0 });

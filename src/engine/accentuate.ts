@@ -74,6 +74,12 @@ export interface AccentParams extends FootLockParams {
    * motion at high frequencies, the head-hung pose at low ones).
    */
   smoothLegPull: number;
+  /**
+   * With smoothLegsInWorld: the time constant (s) of the moving average of how much further the matched clips'
+   * heads move per frame than the user's; that lasting part (the clips travel, the user runs in place) is taken
+   * off the legs' world-space prediction, which keeps the sways and steps.
+   */
+  smoothLegTravelSeconds: number;
 }
 
 /**
@@ -83,7 +89,7 @@ export interface AccentParams extends FootLockParams {
  */
 export const DEFAULT_ACCENT_PARAMS: AccentParams = {
   kLeft: 20, kRight: 20, threshold: 20, strength: 1, align: true, smooth: true, alignCentred: false, alignStrength: 0.5,
-  smoothScale: 3, smoothMin: 0.2, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, headScale: true, smoothPredict: true, smoothLegsInWorld: true, smoothLegPull: 0.6,
+  smoothScale: 3, smoothMin: 0.2, handPull: 1, fallbackSeconds: 0.25, minHingeDegrees: 15, heightWeight: 120, floorContact: true, headScale: true, smoothPredict: true, smoothLegsInWorld: true, smoothLegPull: 0.6, smoothLegTravelSeconds: 4,
   ...DEFAULT_FOOT_LOCK,
 };
 
@@ -227,6 +233,8 @@ export class Accentuator implements PoseSolver {
   private hasHead = false;
   /** The input head's displacement since the last frame (m), for smoothLegsInWorld. */
   private readonly headStep = new Float64Array(3);
+  /** The lasting part of (the clips' head step − the user's) per frame (smoothLegTravelSeconds), m. */
+  private readonly travel = new Float64Array(3);
   /** The smoothed legs before this frame's pull (smoothLegPull). */
   private readonly legPrev = new Float32Array(3 * WORLD_LEG_JOINTS.length);
 
@@ -380,6 +388,7 @@ export class Accentuator implements PoseSolver {
     this.featuriser.reset();
     this.opts.ik.reset();
     this.hasSmoothed = false;
+    this.travel.fill(0);
     this.hasLastGood = false;
     this.hasHead = false;
     this.footLock.reset();
@@ -424,6 +433,7 @@ export class Accentuator implements PoseSolver {
       if (this.hasLastGood && dx * dx + dy * dy + dz * dz > TELEPORT_METRES * TELEPORT_METRES) {
         this.featuriser.reset();
         this.hasSmoothed = false;
+        this.travel.fill(0);
         this.footLock.reset(); // the body jumped with the head: planted feet go with it, no blend
       } else if (this.hasHead) {
         this.headStep[0] = dx; this.headStep[1] = dy; this.headStep[2] = dz;
@@ -528,12 +538,18 @@ export class Accentuator implements PoseSolver {
       // and the user's differ.
       const steps = this.f[F_DT] * 90;
       if (this.hasSmoothed) {
-        for (let i = 0; i < POSE_FLOATS; i++) this.smoothed[i] += this.motion[i] * steps;
-        // The legs' motion includes the clips' own head motion (motionAhead); the user's is taken off here.
+        // (The head's slot of the motion carries the clips' head step, not a joint's motion: see motionAhead.)
+        const h = 3 * J.head;
+        for (let i = 0; i < POSE_FLOATS; i++) if (i < h || i >= h + 3) this.smoothed[i] += this.motion[i] * steps;
+        // The legs' motion includes the clips' own head motion (motionAhead); the user's is taken off here, and
+        // so is the lasting part of the difference between the two (travel): a user running in place under
+        // clips that run forward would otherwise have legs that drift ahead until the blend pulls them back.
         if (P.smoothLegsInWorld) {
+          const a = 1 - Math.exp(-this.f[F_DT] / Math.max(P.smoothLegTravelSeconds, 1e-3)), d = this.travel;
+          for (let c = 0; c < 3; c++) d[c] += a * (this.motion[h + c] * steps - this.headStep[c] - d[c]);
           for (let k = 0; k < WORLD_LEG_JOINTS.length; k++) {
             const i = 3 * WORLD_LEG_JOINTS[k];
-            this.smoothed[i] -= this.headStep[0]; this.smoothed[i + 1] -= this.headStep[1]; this.smoothed[i + 2] -= this.headStep[2];
+            for (let c = 0; c < 3; c++) this.smoothed[i + c] -= this.headStep[c] + d[c];
           }
         }
       }
@@ -594,10 +610,12 @@ export class Accentuator implements PoseSolver {
     for (let i = 0; i < POSE_FLOATS; i++) this.ahead[i] = p[o0 + i] + a * (p[o1 + i] - p[o0 + i]) - p[o + i];
     if (this.params.smoothLegsInWorld) {
       // Poses are head-relative: a leg's motion in the clip's world is its pose motion plus the clip head's.
+      // The head joint of a head-relative pose does not move, so its slot carries the clip head's step itself.
       const hd = this.db.head;
       for (let c = 0; c < 3; c++) {
         const dh = hd[r0 * 7 + c] + a * (hd[r1 * 7 + c] - hd[r0 * 7 + c]) - hd[row * 7 + c];
         for (let k = 0; k < WORLD_LEG_JOINTS.length; k++) this.ahead[3 * WORLD_LEG_JOINTS[k] + c] += dh;
+        this.ahead[3 * J.head + c] = dh;
       }
     }
   }
