@@ -140,22 +140,28 @@ describe('foot lock on synthetic stances', () => {
     }
   });
 
+  /**
+   * The standing body, both feet in contact, standing still for 0.2 s (so both lock) and then moving sideways at
+   * 0.5 m/s up to `upTo` metres, away from the locked feet; `each` sees every frame's output.
+   */
+  const moveAway = (upTo: number, frames: number, p: FootLockParams, each: (fl: FootLock, pose: Float32Array) => void): FootLock => {
+    const fl = new FootLock();
+    for (let f = 0; f < frames; f++) {
+      const pose = new Float32Array(POSE_FLOATS);
+      translate(REST, Math.min(upTo, Math.max(0, f * DT - 0.2) * 0.5), 0, 0, pose);
+      fl.io.set([DT, 0, 0, 1, 1, 1, 1]);
+      fl.apply(pose, LENGTHS, p);
+      each(fl, pose);
+    }
+    return fl;
+  };
+
   it('the hips drop, at most footMaxHipDrop, when the body moves away from a locked foot further than the leg reaches', () => {
     // 25 cm sideways in half a second: a straight leg reaches 7 cm sideways at the pose's hip height, 25 cm would
     // need the hips 3.6 cm lower.
-    const rise = (t: number, m: number[]) => { m[0] = Math.min(0.25, Math.max(0, t - 0.2) * 0.5); m[1] = 0; m[2] = 0; }; // locks standing, then moves
-    const fl = new FootLock();
     const p = { ...DEFAULT_FOOT_LOCK, footReleaseDistance: 0.3, footLockPull: 0, footReleaseReach: Infinity };
-    const m = [0, 0, 0];
     let maxDrop = 0;
-    for (let f = 0; f < 120; f++) {
-      rise(f * DT, m);
-      const pose = new Float32Array(POSE_FLOATS);
-      translate(REST, m[0], m[1], m[2], pose);
-      fl.io.set([DT, 0, 0, 1, 1, 1, 1]);
-      fl.apply(pose, LENGTHS, p);
-      maxDrop = Math.max(maxDrop, fl.hipDrop);
-    }
+    moveAway(0.25, 120, p, (fl) => { maxDrop = Math.max(maxDrop, fl.hipDrop); });
     expect(maxDrop).toBeGreaterThan(0.02);
     expect(maxDrop).toBeLessThanOrEqual(p.footMaxHipDrop + 1e-12);
     // Without the bound the same motion would have needed more.
@@ -164,25 +170,17 @@ describe('foot lock on synthetic stances', () => {
 
   it('a lock the leg cannot reach (even with the hips dropped) is released, not dragged along by the hip', () => {
     // The body moves 40 cm sideways in 0.8 s, away from the locked feet: beyond the reach of the legs.
-    const away = (t: number, m: number[]) => { m[0] = Math.min(0.4, Math.max(0, t - 0.2) * 0.5); m[1] = 0; m[2] = 0; };
     for (const footReleaseReach of [1, Infinity]) {
-      const fl = new FootLock();
       const p = { ...DEFAULT_FOOT_LOCK, footReleaseDistance: 0.5, footLockPull: 0, footReleaseReach };
-      const m = [0, 0, 0];
       let dragged = 0, held: number[] | null = null;
-      for (let f = 0; f < 150; f++) {
-        away(f * DT, m);
-        const pose = new Float32Array(POSE_FLOATS);
-        translate(REST, m[0], m[1], m[2], pose);
-        fl.io.set([DT, 0, 0, 1, 1, 1, 1]);
-        fl.apply(pose, LENGTHS, p);
-        const a = A(0);
+      const a = A(0);
+      const fl = moveAway(0.4, 150, p, (fl, pose) => {
         if (fl.locked[0] === 1 && fl.blending[0] === 0) {
           held ??= [pose[a], pose[a + 2]];
           // The lock holds x and z; the height is the pose's own (REST's ankle height: the body moves sideways only).
           dragged = Math.max(dragged, Math.hypot(pose[a] - held[0], pose[a + 1] - REST[a + 1], pose[a + 2] - held[1]));
         } else if (fl.locked[0] === 0) held = null;
-      }
+      });
       if (footReleaseReach === 1) {
         // Released for reach, and while it held, the ankle stayed on its point.
         expect(fl.releasedBy[4]).toBeGreaterThan(0);
