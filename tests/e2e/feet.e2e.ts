@@ -4,22 +4,16 @@
 // Worker's footStateBits of the pose drawn); while a foot's lock is set, the drawn foot stays within 2 cm.
 import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
-import { enterVr, ErrorLog, frames, launch, openPage, pressPanelItem, setDevice, VIEWPORT, waitFor, type Quat } from './helpers.ts';
+import { ErrorLog, frames, ID, launch, openInVr, pressPanelItem, setDevice, waitFor } from './helpers.ts';
 import { FOOT_LOCKED_L, FOOT_LOCKED_R } from '../../src/engine/foot-lock.ts';
 import { J } from '../../src/engine/skeleton.ts';
 
-const ID: Quat = [0, 0, 0, 1];
 let browser: Browser, context: BrowserContext, page: Page;
 const log = new ErrorLog();
 
 beforeAll(async () => {
   browser = await launch();
-  context = await browser.newContext({ viewport: VIEWPORT });
-  page = await openPage(context, `${inject('baseURL')}?emulate=1&aa=0&db=boxing`, log, 'feet');
-  await waitFor(page, (s) => s.engine?.state === 'ready' && s.database === 'boxing');
-  await enterVr(page);
-  await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.2, 0.95, -0.05], leftQ: ID, right: [0.2, 0.95, -0.05], rightQ: ID });
-  await frames(page, 5);
+  ({ context, page } = await openInVr(browser, inject('baseURL'), log, 'feet', { query: '&db=boxing', left: [-0.2, 0.95, -0.05], right: [0.2, 0.95, -0.05] }));
 });
 
 afterAll(async () => { await browser?.close(); });

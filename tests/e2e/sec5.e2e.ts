@@ -7,7 +7,6 @@ import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
-import { metaQuest3 } from 'iwer';
 import { readMotionDatabase } from '../../src/engine/motiondb.ts';
 import { clipInputFrame, longestClip } from '../../src/engine/replay.ts';
 import type { MotionDatabase } from '../../src/engine/dbtypes.ts';
@@ -16,13 +15,10 @@ import { PROPORTIONS } from '../../src/engine/ik/proportions.ts';
 import { IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_RIGHT_POS, INPUT_FLOATS } from '../../src/engine/types.ts';
 import { EYES_TO_HEAD_JOINT } from '../../src/app/xr-input.ts';
 import {
-  enterVr, ErrorLog, frames, joint, launch, openPage, pressPanelItem, rotate, ROOT, setDevice, snapshot, VIEWPORT,
+  ErrorLog, frames, GRIP, ID, joint, launch, openInVr, pressPanelItem, rotate, ROOT, setDevice, snapshot,
   waitFor, wristFromRay, type Quat, type Vec3,
 } from './helpers.ts';
 
-const layout = metaQuest3.controllerConfig!.layout;
-const GRIP = { left: Array.from(layout.left!.gripOffsetMatrix!), right: Array.from(layout.right!.gripOffsetMatrix!) };
-const ID: Quat = [0, 0, 0, 1];
 const load = (name: string) => readMotionDatabase(readFileSync(join(ROOT, 'public', 'motiondb', `${name}.cmdb`)));
 
 let browser: Browser, context: BrowserContext, page: Page;
@@ -30,12 +26,7 @@ const log = new ErrorLog();
 
 beforeAll(async () => {
   browser = await launch();
-  context = await browser.newContext({ viewport: VIEWPORT });
-  page = await openPage(context, `${inject('baseURL')}?emulate=1&aa=0`, log, 'sec5');
-  await waitFor(page, (s) => s.engine?.state === 'ready' && s.database === 'boxing');
-  await enterVr(page);
-  await setDevice(page, { head: [0, 1.6, 0], headQ: ID, left: [-0.18, 1.36, -0.3], leftQ: ID, right: [0.18, 1.36, -0.3], rightQ: ID });
-  await frames(page, 5);
+  ({ context, page } = await openInVr(browser, inject('baseURL'), log, 'sec5', { left: [-0.18, 1.36, -0.3], right: [0.18, 1.36, -0.3] }));
 });
 
 afterAll(async () => { await browser?.close(); });
