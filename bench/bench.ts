@@ -21,9 +21,9 @@ import { applyWorkload, stats, workload } from './workload.ts';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
 
-interface Args { json: string | null; frames: number; db: string | null; k: number; quick: boolean }
+interface Args { json: string | null; frames: number; db: string | null; k: number; quick: boolean; allocSites: number }
 function parseArgs(argv: string[]): Args {
-  const a: Args = { json: null, frames: 10000, db: null, k: DEFAULT_ACCENT_PARAMS.kLeft, quick: false };
+  const a: Args = { json: null, frames: 10000, db: null, k: DEFAULT_ACCENT_PARAMS.kLeft, quick: false, allocSites: 0 };
   for (let i = 0; i < argv.length; i++) {
     const v = argv[i];
     if (v === '--json') a.json = argv[++i];
@@ -31,8 +31,10 @@ function parseArgs(argv: string[]): Args {
     else if (v === '--db') a.db = argv[++i];
     else if (v === '--k') a.k = Number(argv[++i]);
     else if (v === '--quick') a.quick = true;
+    else if (v === '--alloc-sites') a.allocSites = Number(argv[++i]);
     else if (v === '--help' || v === '-h') {
-      console.log('usage: npm run bench -- [--json FILE] [--frames N] [--db NAME] [--k K] [--quick: the default and brute backends only in the backend table]');
+      console.log('usage: npm run bench -- [--json FILE] [--frames N] [--db NAME] [--k K] [--quick: the default and brute backends only in the backend table]\n' +
+        '  [--alloc-sites N: print the N call stacks that allocated most in the allocation measurement]');
       process.exit(0);
     } else { console.error(`unknown argument ${v}`); process.exit(2); }
   }
@@ -44,7 +46,7 @@ function parseArgs(argv: string[]): Args {
  * sampling heap profiler sees allocated (including objects already collected again), which resolves a
  * few bytes per frame where a GC count only says "none worth collecting yet".
  */
-async function measureAllocation(fn: () => void): Promise<{ gcs: number; heapGrowthBytes: number; sampledBytes: number }> {
+async function measureAllocation(fn: () => void, frames: number, sites = 0): Promise<{ gcs: number; heapGrowthBytes: number; sampledBytes: number; sites: string[] }> {
   const gc = (globalThis as { gc?: () => void }).gc;
   // The forced collection comes first and its report is let through before counting starts, so it is
   // not counted as one of fn's.
@@ -71,9 +73,26 @@ async function measureAllocation(fn: () => void): Promise<{ gcs: number; heapGro
   let sampledBytes = 0;
   const walk = (n: ProfileNode) => { sampledBytes += n.selfSize; n.children.forEach(walk); };
   walk(profile.head);
-  return { gcs, heapGrowthBytes: after - before, sampledBytes };
+  return { gcs, heapGrowthBytes: after - before, sampledBytes, sites: sites > 0 ? allocationSites(profile.head, frames, sites) : [] };
 }
-interface ProfileNode { selfSize: number; children: ProfileNode[] }
+interface ProfileNode { selfSize: number; children: ProfileNode[]; callFrame: { functionName: string; url: string; lineNumber: number } }
+
+/**
+ * The `n` call stacks (innermost four frames) that allocated most in a sampling heap profile, in bytes per
+ * frame: where a "B/frame" figure comes from. A stack whose innermost frame calls a builtin such as Math.sqrt
+ * is running unoptimised (optimised code inlines those), which boxes every double it touches.
+ */
+function allocationSites(head: ProfileNode, frames: number, n: number): string[] {
+  const rows: Array<[number, string]> = [];
+  const walk = (node: ProfileNode, stack: string[]) => {
+    const c = node.callFrame;
+    const here = [...stack, `${c.functionName || '(anonymous)'} ${c.url.split('/').slice(-2).join('/')}:${c.lineNumber + 1}`];
+    if (node.selfSize > 0) rows.push([node.selfSize, here.slice(-4).reverse().join(' ← ')]);
+    for (const child of node.children) walk(child, here);
+  };
+  walk(head, []);
+  return rows.sort((a, b) => b[0] - a[0]).slice(0, n).map(([bytes, where]) => `${(bytes / frames).toFixed(1).padStart(8)} B/frame  ${where}`);
+}
 
 async function benchDatabase(name: string, file: string, args: Args) {
   const bytes = readFileSync(file);
@@ -128,7 +147,8 @@ async function benchDatabase(name: string, file: string, args: Args) {
   for (let f = 0; f < 30000; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); }
   const alloc = await measureAllocation(() => {
     for (let f = 0; f < n; f++) { clipReplayFrame(db, clip, f, input); engine.solve(input, out); }
-  });
+  }, n, args.allocSites);
+  if (alloc.sites.length) console.log(`${name}: where the sampled bytes come from (innermost first)\n${alloc.sites.join('\n')}`);
 
   // Search backends side by side on this database's real queries, both hands, pooled over folds that
   // hold out one clip each (a query never finds its own windows); a single-clip database is split in
@@ -197,7 +217,7 @@ export async function benchAuto(dir: string, list: { name: string; file: string;
     t = performance.now(); run(single, batch, b * batch); s1[b] = (performance.now() - t) / batch;
   }
   run(auto, 20000);
-  const alloc = await measureAllocation(() => run(auto, args.frames));
+  const alloc = await measureAllocation(() => run(auto, args.frames), args.frames);
   const am = stats(a).medianMs, sm = stats(s1).medianMs;
   return { activities: dbs.map((d) => d.name), replay: `${main.name} ${main.db.meta.clips[clip].name}`, autoMs: am, singleMs: sm, ratio: am / sm, gcs: alloc.gcs, bytesPerFrame: alloc.sampledBytes / args.frames };
 }

@@ -93,6 +93,24 @@ export const DEFAULT_ACCENT_PARAMS: AccentParams = {
   ...DEFAULT_FOOT_LOCK,
 };
 
+const PARAM_KEYS = Object.keys(DEFAULT_ACCENT_PARAMS) as Array<keyof AccentParams>;
+
+/**
+ * An engine's own copy of its parameters. Every copy comes from this one constructor with the keys in one order,
+ * so all copies share one hidden class and the frame path reads a parameter behind a single map check. Copies made
+ * by object spread took their layout from when they were made (V8's slack tracking gave the first a 4-field object,
+ * later ones 21 fields in the object), so two engines in one process — Auto's four, the bench's engine beside its
+ * brute-force twin, an engine after a database switch — made every parameter read polymorphic, and a polymorphic
+ * read of a number field boxes it: 850 bytes a frame on basketball in `npm run bench`.
+ */
+class ParamsRecord {
+  constructor(src: AccentParams) {
+    const self = this as unknown as Record<string, unknown>;
+    for (let i = 0; i < PARAM_KEYS.length; i++) self[PARAM_KEYS[i]] = src[PARAM_KEYS[i]];
+  }
+}
+const paramsRecord = (src: AccentParams): AccentParams => new ParamsRecord(src) as unknown as AccentParams;
+
 /** A frame's profile, in ms, when `profile` is on: featurise, search, align + blend, the rest. */
 export const STAGES = ['featurise', 'search', 'alignBlend', 'finish'] as const;
 
@@ -241,7 +259,7 @@ export class Accentuator implements PoseSolver {
   constructor(db: MotionDatabase, opts: AccentuatorOptions) {
     this.db = db;
     this.opts = opts;
-    this.params = { ...DEFAULT_ACCENT_PARAMS, ...opts.params };
+    this.params = paramsRecord({ ...DEFAULT_ACCENT_PARAMS, ...opts.params });
     this.normaliseParams();
     this.featuriser = new LiveFeaturiser({ sampleRate: db.meta.sampleRate, windowSize: db.meta.windowSize, featureFrame: db.meta.featureFrame });
     this.refHeight = referenceHeight(db); // for subjects without a height; rebuild() learns the rest
@@ -359,7 +377,7 @@ export class Accentuator implements PoseSolver {
 
   setParams(p: Partial<AccentParams>): void {
     const weightBefore = this.params.heightWeight;
-    this.params = { ...this.params, ...p };
+    this.params = paramsRecord({ ...this.params, ...p });
     this.normaliseParams();
     if (this.params.heightWeight !== weightBefore) this.rebuild(this.keep);
   }
