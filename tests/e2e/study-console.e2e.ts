@@ -46,14 +46,20 @@ describe('study console through the relay', () => {
       await waitFor(headset, () => (window as any).__coolmoves.study().kind === 'questionnaire', 20_000);
       for (const item of ['1A', '1B', '1C']) await pressPanelItem(headset, `study:answer:${item}:1`);
       expect((await study(headset)).kind).toBe('questionnaire');
+      // The experimenter presses Pause while the console cannot reach the relay: it waits in the console's
+      // outbox, shown on its panel, and reaches the headset once both are back.
+      await waitFor(desk, (s) => s.spectator?.relay?.state !== 'open', 10_000);
+      await desk.click('button[data-command="pause"]');
+      expect((await consoleState(desk)).queued).toBe(1);
+      expect(await desk.textContent('#study-console')).toContain('pause waiting for the relay');
       await waitFor(headset, (s) => s.relay?.state === 'open', 30_000);
       const after = (await study(headset)).console;
       expect(after.peakUnacked).toBeGreaterThanOrEqual(3);   // written while the relay was down
       expect(after.resent).toBeGreaterThan(0);               // and sent again once it was back
     });
-    // The console's commands: pause, resume, an annotation.
-    await desk.click('button[data-command="pause"]');
-    await waitFor(headset, () => (window as any).__coolmoves.study().paused === true, 20_000);
+    // The queued pause arrives; then resume and an annotation, sent at once.
+    await waitFor(headset, () => (window as any).__coolmoves.study().paused === true, 30_000);
+    expect((await consoleState(desk)).queued).toBe(0);
     await desk.click('button[data-command="resume"]');
     await waitFor(headset, () => (window as any).__coolmoves.study().paused === false, 20_000);
     await desk.fill('#console-note', 'participant adjusted the strap');

@@ -25,6 +25,8 @@ export class ConsoleMode implements Mode {
   private plan: Step[] = [];
   private events: StudyEvent[] = [];
   private toAck: string[] = [];
+  /** Commands pressed while the relay was unreachable, sent in order once it is back (never dropped). */
+  private commands: Array<{ action: ConsoleCommand; note?: string }> = [];
   private received = 0;
   private duplicates = 0;
   private wasOpen = false;
@@ -44,7 +46,7 @@ export class ConsoleMode implements Mode {
     this.store = await IdbStudyStore.open(CONSOLE_DB_NAME);
     const prev = this.spectate.receiver.onEvent;
     this.spectate.receiver.onEvent = (e) => { prev?.(e); if (e.type === 'study') void this.onStudy(e); };
-    setInterval(() => this.flushAcks(), 200);
+    setInterval(() => this.flushOutbox(), 200);
     await this.spectate.start();
     this.render();
   }
@@ -66,6 +68,7 @@ export class ConsoleMode implements Mode {
       ...this.spectate.describe(),
       console: {
         participant: this.meta?.participant ?? null, events: this.events.length, received: this.received, duplicates: this.duplicates,
+        queued: this.commands.length,
         step: st?.step ?? null, kind: st ? this.plan[st.step]?.kind : null,
         answers: st ? [...st.answers.values()].reduce((n, m) => n + m.size, 0) : 0,
       },
@@ -96,8 +99,15 @@ export class ConsoleMode implements Mode {
     this.render();
   }
 
-  private flushAcks(): void {
+  /** Queued commands first (in the order pressed), then acknowledgements; whatever the relay refuses waits. */
+  private flushOutbox(): void {
     const relay = this.spectate.relay!;
+    while (this.commands.length) {
+      const c = this.commands[0];
+      if (!relay.sendConsole({ kind: 'command', action: c.action, ...(c.note ? { note: c.note } : {}) })) return;
+      this.commands.shift();
+      this.render();
+    }
     while (this.toAck.length) {
       const ids = this.toAck.slice(0, ACK_BATCH);
       if (!relay.sendConsole({ kind: 'ack', ids })) return;
@@ -105,8 +115,11 @@ export class ConsoleMode implements Mode {
     }
   }
 
+  /** Sends a command now, or queues it when the relay cannot take it (the panel shows it waiting). */
   private command(action: ConsoleCommand, note?: string): void {
-    this.spectate.relay!.sendConsole({ kind: 'command', action, ...(note ? { note: note.slice(0, MAX_NOTE) } : {}) });
+    this.commands.push({ action, ...(note ? { note: note.slice(0, MAX_NOTE) } : {}) });
+    this.flushOutbox();
+    this.render();
   }
 
   // ---- the panel ----
@@ -142,7 +155,8 @@ export class ConsoleMode implements Mode {
 
   private render(): void {
     const m = this.meta;
-    if (!m) { this.text.textContent = `Study console · room ${this.code}\nwaiting for a study in this room…`; return; }
+    const waiting = this.commands.length ? `\n${this.commands.map((c) => c.action).join(', ')} waiting for the relay (sent when it is back)` : '';
+    if (!m) { this.text.textContent = `Study console · room ${this.code}\nwaiting for a study in this room…${waiting}`; return; }
     const st = deriveState(this.plan, this.events);
     const s = this.plan[st.step];
     const answers = [...st.answers.values()].reduce((n, x) => n + x.size, 0);
@@ -152,7 +166,7 @@ export class ConsoleMode implements Mode {
       `Study console · room ${this.code} · ${m.config.name}`,
       `${m.participant} · step ${st.step + 1} of ${this.plan.length}: ${s.label}${s.condition !== 'both' ? ` (${s.condition})` : s.coolmovesSide ? ` (CoolMoves ${s.coolmovesSide})` : ''}`,
       `${st.paused ? 'PAUSED · ' : ''}${left !== null ? `block running, ~${Math.ceil(left)} s left · ` : ''}${answers} answers · ${this.events.length} events stored (${this.duplicates} duplicates ignored)`,
-    ].join('\n');
+    ].join('\n') + waiting;
     this.logEl.textContent = this.events.slice(-12).reverse().map((e) => `${e.wall.slice(11, 19)} #${e.seq} ${e.type} step ${e.step}${e.item ? ` ${e.item}=${e.value}` : ''}${e.note ? ` “${e.note}”` : ''}`).join('\n');
   }
 }
