@@ -10,7 +10,7 @@ import { DEFAULT_ACCENT_PARAMS } from '../src/engine/accentuate.ts';
 import { INPUT_FLOATS, IN_TIME } from '../src/engine/types.ts';
 import { AutoSolver } from '../src/engine/auto.ts';
 import type { DetectorParams } from '../src/engine/detect.ts';
-import { GUARD_MARGIN, OutOfActivityGuard } from '../src/engine/guard.ts';
+import { OutOfActivityGuard } from '../src/engine/guard.ts';
 import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
 import { crossTrialFolds, type Fold, type Segment } from './folds.ts';
 import { idealRecorder, type SegmentRecorder } from './detect.ts';
@@ -92,7 +92,7 @@ export function runFallback(opts: FallbackOptions): FallbackResult {
           const o = t * POSE_FLOATS;
           for (let b = 0; b < dbs.length; b++) {
             const e = sessions[b].accentuator, g = guards[b], a = acc[b];
-            g.update(auto.detector.deficit(b) > GUARD_MARGIN, input, IN_TIME);
+            g.update(auto.detector, b, input, IN_TIME);
             g.mix(auto.poses[b], e.ik, guarded);
             if (e.fallback > 0.5) a.thr++;
             if (e.fallback > 0.5 || g.weight > 0.5) a.fell++;

@@ -4,7 +4,7 @@
 import { describe, expect, it } from 'vitest';
 import { ActivityDetector, pooledScale, type DetectionSource } from '../src/engine/detect.ts';
 import { AutoSolver } from '../src/engine/auto.ts';
-import { GUARD_MARGIN, OutOfActivityGuard } from '../src/engine/guard.ts';
+import { OutOfActivityGuard } from '../src/engine/guard.ts';
 import { createEngine } from '../src/engine/session.ts';
 import { referenceHeight } from '../src/engine/retarget.ts';
 import { clipInputFrame } from '../src/engine/replay.ts';
@@ -96,7 +96,7 @@ describe('out-of-activity guard', () => {
     const clock = new Float64Array(1);
     let k = 0;
     const run = (frames: number) => {
-      for (let i = 0; i < frames; i++, k++) { clock[0] = k / 90; det.update([a, b], clock, 0); guard.update(det.deficit(0) > GUARD_MARGIN, clock, 0); }
+      for (let i = 0; i < frames; i++, k++) { clock[0] = k / 90; det.update([a, b], clock, 0); guard.update(det, 0, clock, 0); }
     };
     det.update([new Fixed(1), new Fixed(2)], clock, 0); k++; // starts on a
     run(180);

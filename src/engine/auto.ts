@@ -12,7 +12,7 @@ import { POSE_FLOATS } from './skeleton.ts';
 import type { EngineSession, SessionParams } from './session.ts';
 import { ActivityDetector, pooledScale, type DetectorParams } from './detect.ts';
 import { Crossfade, DEFAULT_CROSSFADE_SECONDS } from './crossfade.ts';
-import { GUARD_MARGIN, OutOfActivityGuard } from './guard.ts';
+import { OutOfActivityGuard } from './guard.ts';
 
 export interface AutoActivity { name: string; session: EngineSession }
 
@@ -75,7 +75,7 @@ export class AutoSolver implements PoseSolver {
       this.shown = c;
     }
     if (this.locked >= 0) {
-      this.guard.update(this.detector.deficit(this.locked) > GUARD_MARGIN, input, IN_TIME);
+      this.guard.update(this.detector, this.locked, input, IN_TIME);
       this.guard.mix(this.poses[c], this.activities[c].session.accentuator.ik, this.guarded);
       this.crossfade.apply(this.guarded, input, IN_TIME, out);
     } else this.crossfade.apply(this.poses[c], input, IN_TIME, out);

@@ -9,6 +9,7 @@
 // in-activity frames fell back on the tuning side, with 0.1 3.4 % (docs/detection.md, "Fallback").
 // The glide has the engine's fallback time constant.
 import { POSE_FLOATS } from './skeleton.ts';
+import type { ActivityDetector } from './detect.ts';
 
 export const GUARD_SECONDS = 0.25;
 /** Log-distance lead another activity needs for the guard to fire (chosen on the tuning side). */
@@ -24,8 +25,12 @@ export class OutOfActivityGuard {
 
   reset(): void { this.f[0] = 0; this.f[1] = NaN; }
 
-  /** `out` true when the detector finds another activity nearer by GUARD_MARGIN this frame (time: clock[at]). */
-  update(out: boolean, clock: Float64Array, at: number): void {
+  /**
+   * One frame for `activity` (time: clock[at]): towards the IK pose while the detector finds another activity's
+   * matches nearer than its own by more than GUARD_MARGIN, back towards the activity's pose otherwise.
+   */
+  update(detector: ActivityDetector, activity: number, clock: Float64Array, at: number): void {
+    const out = detector.deficit(activity) > GUARD_MARGIN;
     const f = this.f;
     const time = clock[at];
     let dt = time - f[1];
