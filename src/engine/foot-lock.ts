@@ -118,8 +118,6 @@ export class FootLock {
   private readonly s = new Float64Array(2 * STRIDE);
   private readonly f = new Float64Array(F_SLOTS);
   private readonly args = new Float64Array(9);
-  /** The bone lengths of the frame being applied (apply's argument). */
-  private lengths: Float64Array = new Float64Array(0);
 
   reset(): void {
     this.s.fill(0);
@@ -145,14 +143,13 @@ export class FootLock {
     if (Number.isFinite(io[FL_YAW])) { f[F_LAST_YAW] = io[FL_YAW]; f[F_YAW_OK] = 1; }
     f[F_FAST] = io[FL_HEAD_SPEED] > p.footReleaseSpeed || Math.abs(yawRate) > p.footReleaseTurn ? 1 : 0;
     f[F_DT] = dt;
-    this.lengths = lengths;
-    for (let foot = 0; foot < 2; foot++) this.decide(pose, foot, p);
+    for (let foot = 0; foot < 2; foot++) this.decide(pose, lengths, foot, p);
     this.dropHips(pose, lengths, p);
     for (let foot = 0; foot < 2; foot++) this.place(pose, lengths, foot, p);
   }
 
   /** Contact hysteresis, lock and release, and this frame's desired ankle position (slots DES). */
-  private decide(pose: Float32Array, foot: number, p: FootLockParams): void {
+  private decide(pose: Float32Array, lengths: Float64Array, foot: number, p: FootLockParams): void {
     const s = this.s, b = foot * STRIDE, a = 3 * LEGS[foot][2], dt = this.f[F_DT];
     const T_ = Math.max(p.footBlendSeconds, 1e-3);
     // Contact weight, smoothed with the pose's own step weight, then hysteresis.
@@ -204,7 +201,7 @@ export class FootLock {
       const dx = s[b + LX] - px, dz = s[b + LX + 2] - pz, R = p.footReleaseDistance;
       const d2 = dx * dx + dz * dz;
       const far = p.footLeash ? false : d2 > R * R;
-      const unreachable = !far && this.outOfReach(pose, foot, p);
+      const unreachable = !far && this.outOfReach(pose, lengths, foot, p);
       if (p.footLeash && d2 > R * R) {
         // On a leash: the lock point is dragged along, R behind the pose's foot, instead of let go.
         const k = R / Math.sqrt(d2);
@@ -228,9 +225,9 @@ export class FootLock {
   }
 
   /** True when the hip, lowered by the largest hip drop, is further from the lock point than the reach allows. */
-  private outOfReach(pose: Float32Array, foot: number, p: FootLockParams): boolean {
+  private outOfReach(pose: Float32Array, lengths: Float64Array, foot: number, p: FootLockParams): boolean {
     if (!(p.footReleaseReach < Infinity)) return false;
-    const leg = LEGS[foot], h = 3 * leg[0], b = foot * STRIDE, L = this.lengths;
+    const leg = LEGS[foot], h = 3 * leg[0], b = foot * STRIDE, L = lengths;
     const reach = p.footReleaseReach * (L[leg[1]] + L[leg[2]]);
     // The lock's height is the pose's own (this frame's, slot PF is last frame's until decide ends).
     const dx = this.s[b + LX] - pose[h], dz = this.s[b + LX + 2] - pose[h + 2];
