@@ -6,7 +6,7 @@
 import { SpectateMode } from './spectate.ts';
 import { IdbStudyStore } from '../study/idb-store.ts';
 import { download } from '../study/active-config.ts';
-import { ACK_BATCH, MAX_NOTE, parseHeadsetMessage, type ConsoleCommand } from '../../study/console-link.ts';
+import { ACK_BATCH, MAX_NOTE, parseHeadsetMessage, type ConsoleCommand, type ConsoleToHeadset } from '../../study/console-link.ts';
 import { buildPlan, type Step } from '../../study/plan.ts';
 import { deriveState, type StudyEvent } from '../../study/log.ts';
 import { answerRows, makeDataFile, toCsv } from '../../study/export.ts';
@@ -26,7 +26,7 @@ export class ConsoleMode implements Mode {
   private events: StudyEvent[] = [];
   private toAck: string[] = [];
   /** Commands pressed while the relay was unreachable, sent in order once it is back (never dropped). */
-  private commands: Array<{ action: ConsoleCommand; note?: string }> = [];
+  private commands: Array<Extract<ConsoleToHeadset, { kind: 'command' }>> = [];
   private received = 0;
   private duplicates = 0;
   private wasOpen = false;
@@ -103,8 +103,7 @@ export class ConsoleMode implements Mode {
   private flushOutbox(): void {
     const relay = this.spectate.relay!;
     while (this.commands.length) {
-      const c = this.commands[0];
-      if (!relay.sendConsole({ kind: 'command', action: c.action, ...(c.note ? { note: c.note } : {}) })) return;
+      if (!relay.sendConsole(this.commands[0])) return;
       this.commands.shift();
       this.render();
     }
@@ -117,7 +116,7 @@ export class ConsoleMode implements Mode {
 
   /** Sends a command now, or queues it when the relay cannot take it (the panel shows it waiting). */
   private command(action: ConsoleCommand, note?: string): void {
-    this.commands.push({ action, ...(note ? { note: note.slice(0, MAX_NOTE) } : {}) });
+    this.commands.push({ kind: 'command', action, ...(note ? { note: note.slice(0, MAX_NOTE) } : {}) });
     this.flushOutbox();
     this.render();
   }
