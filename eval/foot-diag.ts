@@ -21,7 +21,7 @@ import { extrasLoader, loadDatabases, parseArgs } from './cli.ts';
 import { planTasks, type EvalDatabase } from './runner.ts';
 import { DEFAULT_DEVICE, DelayedSolver, deviceRecording } from './device.ts';
 import { dropUntunedWindows, segmentRanges, type SplitName } from './split.ts';
-import { PLANTED_HEIGHT, PLANTED_SPEED } from './metrics.ts';
+import { plantedAnkleSpeed } from './metrics.ts';
 
 export const FOOT_STATES = ['locked', 'blending', 'contact', 'none'] as const;
 export type FootStateName = (typeof FOOT_STATES)[number];
@@ -62,8 +62,8 @@ export function addClip(d: FootDiagnosis, shown: Float32Array, inner: Float32Arr
     const o = t * POSE_FLOATS;
     for (let foot = 0; foot < 2; foot++) {
       const i = 3 * (foot === 0 ? J.leftFoot : J.rightFoot);
-      const gs = speed(truth, o, i);
-      if (!(gs < PLANTED_SPEED && truth[o + i + 1] < PLANTED_HEIGHT)) continue;
+      const gs = plantedAnkleSpeed(truth, t, i, fs);
+      if (!(gs === gs)) continue;
       const st = footStateName(states[t], foot);
       d.planted++;
       d.frames[st]++;
@@ -176,17 +176,15 @@ function oracleLock(key: string, engine: EngineSession, db: MotionDatabase, inne
     const h = t * INPUT_FLOATS, hp = Math.max(0, t - 1) * INPUT_FLOATS;
     io[FL_HEAD_SPEED] = Math.hypot(input[h + IN_HEAD_POS] - input[hp + IN_HEAD_POS], input[h + IN_HEAD_POS + 2] - input[hp + IN_HEAD_POS + 2]) * 90;
     for (let foot = 0; foot < 2; foot++) {
-      const i = 3 * (foot === 0 ? J.leftFoot : J.rightFoot), g = t * POSE_FLOATS, gp = Math.max(0, t - 1) * POSE_FLOATS;
-      const gs = Math.hypot(truth[g + i] - truth[gp + i], truth[g + i + 2] - truth[gp + i + 2]) * 90;
-      io[FL_WEIGHT_L + foot] = gs < PLANTED_SPEED && truth[g + i + 1] < PLANTED_HEIGHT ? 1 : 0;
+      const i = 3 * (foot === 0 ? J.leftFoot : J.rightFoot);
+      io[FL_WEIGHT_L + foot] = plantedAnkleSpeed(truth, t, i, 90) >= 0 ? 1 : 0;
     }
     fl.apply(pose, lengths, params);
     if (t > 0) {
       const g = t * POSE_FLOATS, gp = g - POSE_FLOATS;
       for (const j of [J.leftFoot, J.rightFoot]) {
         const i = 3 * j;
-        const gs = Math.hypot(truth[g + i] - truth[gp + i], truth[g + i + 2] - truth[gp + i + 2]) * 90;
-        if (!(gs < PLANTED_SPEED && truth[g + i + 1] < PLANTED_HEIGHT)) continue;
+        if (!(plantedAnkleSpeed(truth, t, i, 90) >= 0)) continue;
         o.n++;
         o.skate += Math.hypot(pose[i] - prev[i], pose[i + 2] - prev[i + 2]) * 90;
         o.skateOff += Math.hypot(inner[g + i] - inner[gp + i], inner[g + i + 2] - inner[gp + i + 2]) * 90;
@@ -226,8 +224,7 @@ function signalStats(key: string, truth: Float32Array, input: Float64Array, targ
     const head = Math.hypot(input[h + IN_HEAD_POS] - input[hp + IN_HEAD_POS], input[h + IN_HEAD_POS + 2] - input[hp + IN_HEAD_POS + 2]) * 90;
     for (let foot = 0; foot < 2; foot++) {
       const i = 3 * (foot === 0 ? J.leftFoot : J.rightFoot);
-      const gs = Math.hypot(truth[o + i] - truth[o - POSE_FLOATS + i], truth[o + i + 2] - truth[o - POSE_FLOATS + i + 2]) * 90;
-      const gt = gs < PLANTED_SPEED && truth[o + i + 1] < PLANTED_HEIGHT;
+      const gt = plantedAnkleSpeed(truth, t, i, 90) >= 0;
       const w = weights[2 * t + foot];
       const ps = Math.hypot(targets[6 * t + 3 * foot] - targets[6 * (t - 1) + 3 * foot], targets[6 * t + 3 * foot + 2] - targets[6 * (t - 1) + 3 * foot + 2]) * 90;
       const iks = Math.hypot(ik[4 * t + 2 * foot] - ik[4 * (t - 1) + 2 * foot], ik[4 * t + 2 * foot + 1] - ik[4 * (t - 1) + 2 * foot + 1]) * 90;
@@ -248,8 +245,7 @@ function heightStats(key: string, inner: Float32Array, truth: Float32Array, stat
     const o = t * POSE_FLOATS;
     for (let foot = 0; foot < 2; foot++) {
       const i = 3 * (foot === 0 ? J.leftFoot : J.rightFoot);
-      const gs = Math.hypot(truth[o + i] - truth[o - POSE_FLOATS + i], truth[o + i + 2] - truth[o - POSE_FLOATS + i + 2]) * 90;
-      if (!(gs < PLANTED_SPEED && truth[o + i + 1] < PLANTED_HEIGHT)) continue;
+      if (!(plantedAnkleSpeed(truth, t, i, 90) >= 0)) continue;
       if (footStateName(states[t], foot) === 'locked') continue;
       const y = targets[6 * t + 3 * foot + 1];
       const v = Math.hypot(targets[6 * t + 3 * foot] - targets[6 * (t - 1) + 3 * foot], targets[6 * t + 3 * foot + 2] - targets[6 * (t - 1) + 3 * foot + 2]) * 90;

@@ -320,6 +320,18 @@ export function jerkSum(pos: ArrayLike<number>, frames: number, fs = EVAL_RATE, 
 export const PLANTED_SPEED = 0.15, PLANTED_HEIGHT = 0.15;
 
 /**
+ * The truth's ankle (pose offset `i`, 3 × joint) at frame t: its horizontal speed since frame t − 1 (m/s; 0 at
+ * t = 0) when it is planted there — slower than PLANTED_SPEED and lower than PLANTED_HEIGHT — else NaN. The one
+ * definition of "planted" for the foot-skate metric and its diagnosis (foot-diag.ts).
+ */
+export function plantedAnkleSpeed(gt: ArrayLike<number>, t: number, i: number, fs: number): number {
+  const o = t * POSE_FLOATS, p = Math.max(0, t - 1) * POSE_FLOATS;
+  const gx = gt[o + i] - gt[p + i], gz = gt[o + i + 2] - gt[p + i + 2];
+  const gs = Math.sqrt(gx * gx + gz * gz) * fs;
+  return gs < PLANTED_SPEED && gt[o + i + 1] < PLANTED_HEIGHT ? gs : NaN;
+}
+
+/**
  * Foot skate of a clip: over frames t ≥ 1 and both ankles, where the truth's ankle moved horizontally slower
  * than PLANTED_SPEED and stands lower than PLANTED_HEIGHT, the output's ankle's horizontal speed (m/s).
  * Returns [Σ output speed, Σ truth speed, count]. A pose hung from the headset drags planted feet along with
@@ -331,9 +343,8 @@ export function footSkateSum(pred: ArrayLike<number>, gt: ArrayLike<number>, fra
     const o = t * POSE_FLOATS, p = o - POSE_FLOATS;
     for (const j of [J.leftFoot, J.rightFoot]) {
       const i = 3 * j;
-      const gx = gt[o + i] - gt[p + i], gz = gt[o + i + 2] - gt[p + i + 2];
-      const gs = Math.sqrt(gx * gx + gz * gz) * fs;
-      if (!(gs < PLANTED_SPEED && gt[o + i + 1] < PLANTED_HEIGHT)) continue;
+      const gs = plantedAnkleSpeed(gt, t, i, fs);
+      if (!(gs === gs)) continue;
       const px = pred[o + i] - pred[p + i], pz = pred[o + i + 2] - pred[p + i + 2];
       sum += Math.sqrt(px * px + pz * pz) * fs;
       gtSum += gs;
