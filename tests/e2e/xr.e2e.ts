@@ -50,7 +50,7 @@ describe('immersive-vr session (IWER Quest 3)', () => {
 
   it('the avatars follow a punching trajectory: wrists within 5 cm of the controllers, legs move, no NaN', async () => {
     const steps = 48;
-    let maxCm = 0, maxIk = 0, maxTarget = 0, sumRaw = 0, maxRaw = 0;
+    let maxCm = 0, maxIk = 0, maxTarget = 0, maxLag = 0, sumRaw = 0, maxRaw = 0;
     const feet: number[][] = [];
     for (let i = 0; i < steps; i++) {
       const { left, right } = handsAt(i);
@@ -59,8 +59,10 @@ describe('immersive-vr session (IWER Quest 3)', () => {
       const s = await snapshot(page);
       expect(s.visible.coolmoves).toBe(true);
       const wl = wristFromRay(GRIP.left, left, ID), wr = wristFromRay(GRIP.right, right, ID);
-      // The app's wrist target is the controller pose converted by the documented offsets.
-      maxTarget = Math.max(maxTarget, dist(s.wristTargets.left, wl), dist(s.wristTargets.right, wr));
+      // The app's wrist target is the controller pose converted by the documented offsets, then filtered.
+      const u = s.wristTargets.unfiltered;
+      maxTarget = Math.max(maxTarget, dist(u.left, wl), dist(u.right, wr));
+      maxLag = Math.max(maxLag, dist(s.wristTargets.left, u.left), dist(s.wristTargets.right, u.right));
       const cm = s.poses.coolmoves as number[], ik = s.poses.ik as number[];
       for (const v of [...cm, ...ik]) expect(Number.isFinite(v)).toBe(true);
       maxCm = Math.max(maxCm, dist(joint(cm, J.leftHand), wl), dist(joint(cm, J.rightHand), wr));
@@ -74,10 +76,14 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     const range = feet[0].map((_, k) => Math.max(...feet.map((f) => f[k])) - Math.min(...feet.map((f) => f[k])));
     console.log(`punch: max wrist error CoolMoves ${(maxCm * 100).toFixed(2)} cm (Worker pose before the re-solve: ` +
       `mean ${(sumRaw / steps * 100).toFixed(1)}, max ${(maxRaw * 100).toFixed(1)} cm), IK ${(maxIk * 100).toFixed(2)} cm, ` +
-      `target vs independent ${(maxTarget * 1000).toFixed(3)} mm; leg joint ranges (cm) ${range.map((r) => (r * 100).toFixed(1)).join(' ')}`);
-    // The app's input filter (src/engine/input-filter.ts) keeps the target a few mm behind a controller that
-    // jumps every two frames; the conversion alone is checked to the micrometre in app-units.e2e.ts.
-    expect(maxTarget).toBeLessThan(0.005);
+      `target vs independent ${(maxTarget * 1000).toFixed(3)} mm, filter lag up to ${(maxLag * 1000).toFixed(1)} mm; ` +
+      `leg joint ranges (cm) ${range.map((r) => (r * 100).toFixed(1)).join(' ')}`);
+    // The conversion is exact up to the stream's float32 rounding. The input filter (src/engine/input-filter.ts)
+    // then keeps the target a few mm behind a controller that jumps every two frames; how far depends on the
+    // frame times the machine gives (its lag is measured on fixed times in tests/input-filter.test.ts), so here
+    // it is only bounded: a filter that held on to an old position would exceed it.
+    expect(maxTarget).toBeLessThan(1e-4);
+    expect(maxLag).toBeLessThan(0.02);
     expect(maxCm).toBeLessThan(0.05);
     expect(maxIk).toBeLessThan(0.05);
     expect(Math.max(...range)).toBeGreaterThan(0.02); // the CoolMoves legs are not frozen

@@ -534,7 +534,7 @@ export class PlayMode implements Mode {
   // ---- test hooks ----
 
   describe(): Record<string, unknown> {
-    const inp = this.live.inputFrame, s = this.engine.status, l = this.engine.latest;
+    const inp = this.live.inputFrame, raw = this.live.unfilteredInput, s = this.engine.status, l = this.engine.latest;
     const three = (a: ArrayLike<number>, i: number): [number, number, number] => [a[i], a[i + 1], a[i + 2]];
     return {
       settings: { ...this.settings },
@@ -551,6 +551,8 @@ export class PlayMode implements Mode {
       wristTargets: {
         left: inp[IN_LEFT_TRACKED] ? three(inp, IN_LEFT_POS) : null,
         right: inp[IN_RIGHT_TRACKED] ? three(inp, IN_RIGHT_POS) : null,
+        /** The same targets before the input filter: the controller poses converted, nothing else. */
+        unfiltered: { left: raw[IN_LEFT_TRACKED] ? three(raw, IN_LEFT_POS) : null, right: raw[IN_RIGHT_TRACKED] ? three(raw, IN_RIGHT_POS) : null },
       },
     };
   }

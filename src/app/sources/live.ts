@@ -37,6 +37,8 @@ export class LiveSource implements FrameSource {
   readonly filter = new InputFilter();
   /** This frame's input (the engine's input frame). */
   readonly inputFrame = createInputFrame();
+  /** This frame's input as converted from the device, before the filter (tests check the conversion on it). */
+  readonly unfilteredInput = createInputFrame();
   private lastPoseSeq = -1;
   private lastPoseAt = -Infinity;
 
@@ -53,6 +55,7 @@ export class LiveSource implements FrameSource {
     if (!this.input.read(ctx, input)) return false;
     if (!frameIsFinite(input)) { this.state.nonFinitePoses++; return false; }
     roundInputToStreamPrecision(input);
+    this.unfilteredInput.set(input);
     this.filter.apply(input);
     this.onInput?.(input);
     this.energy.push(input);
