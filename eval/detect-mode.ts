@@ -10,7 +10,6 @@ import { DEFAULT_DEVICE, deviceRecording } from './device.ts';
 import { runFallback, type FallbackResult } from './fallback.ts';
 import type { DetectorParams } from '../src/engine/detect.ts';
 import { GUARD_MARGIN } from '../src/engine/guard.ts';
-import { segmentFilterFor } from './split.ts';
 import type { ExternalTrials } from './runner.ts';
 
 export function detectMain(o: CliOptions, command: string): number {
@@ -25,7 +24,6 @@ export function detectMain(o: CliOptions, command: string): number {
       external = externalGroups(conv.db, databases, o.activity);
     }
     const log = (l: string) => console.log(l);
-    const segmentFilter = segmentFilterFor(o.split);
     const maxFramesPerSegment = o.quick ? 600 : undefined;
     // The device model (eval/device.ts) unless --input truth: the device's frames and the app's calibration.
     const extras = extrasLoader();
@@ -36,8 +34,8 @@ export function detectMain(o: CliOptions, command: string): number {
     };
     console.log(`eval --detect: Auto over ${databases.map((d) => d.activity).join(', ')}${external.length ? ` and ${external.reduce((n, x) => n + (x.trials?.length ?? 0), 0)} external trials` : ''}`);
     const detector = o.detector as Partial<DetectorParams> | undefined;
-    const detection = runDetection({ databases, external, params: o.params, detector, segmentFilter, maxFramesPerSegment, externalOnly: !!o.trials, record, log });
-    const fallback = runFallback({ databases, params: o.params, detector, segmentFilter, maxFramesPerSegment, record, log });
+    const detection = runDetection({ databases, external, params: o.params, detector, split: o.split, maxFramesPerSegment, externalOnly: !!o.trials, record, log });
+    const fallback = runFallback({ databases, params: o.params, detector, split: o.split, maxFramesPerSegment, record, log });
     console.log(detectionTable(detection));
     console.log(fallbackTable(fallback));
     const section = { detection, fallback, detectInput: o.inputModel === 'truth' ? 'truth' : device, detectCommand: command };

@@ -18,10 +18,11 @@ import { createEngine, type EngineSession, type SessionParams } from '../src/eng
 import { AutoSolver } from '../src/engine/auto.ts';
 import type { DetectorParams } from '../src/engine/detect.ts';
 import { POSE_FLOATS } from '../src/engine/skeleton.ts';
-import { crossTrialFolds, type Fold, type Segment } from './folds.ts';
+import { crossTrialFolds, type Segment } from './folds.ts';
 import { recordSegment, type Recording } from './replay.ts';
 import type { BodyCalibration } from '../src/engine/types.ts';
 import { userBody, externalFolds, type EvalDatabase, type ExternalTrials } from './runner.ts';
+import { splitSide, type SplitName } from './split.ts';
 
 /** A held-out segment as input frames (and the body the calibration gave, when it measured one). */
 export type SegmentRecorder = (db: EvalDatabase, seg: Segment) => { rec: Recording; body?: BodyCalibration };
@@ -77,8 +78,11 @@ export interface DetectionOptions {
    * model gives the device's frames and the body the app's calibration measured (then used for setBody).
    */
   record?: SegmentRecorder;
-  /** Keeps only the held-out segments it accepts (a tuning split). */
-  segmentFilter?: (db: EvalDatabase, fold: Fold, segment: Segment) => boolean;
+  /**
+   * The side of the tuning split replayed and searched (eval/split.ts, splitSide): on 'tune', only tune frames
+   * are replayed and no database searches a window touching an untuned frame. Default 'all'.
+   */
+  split?: SplitName;
   /** At most this many frames per held-out segment. */
   maxFramesPerSegment?: number;
   /** Replay only external trials (no cross-trial folds of the shipped databases). */
@@ -86,7 +90,7 @@ export interface DetectionOptions {
   log?: (line: string) => void;
 }
 
-interface Replay { activity: number; name: string; body: BodyCalibration; recs: Recording[]; keep: { db: number; mask: Uint8Array } | null }
+interface Replay { activity: number; name: string; body: BodyCalibration; recs: Recording[]; keep: { db: number; mask: Uint8Array | null } | null }
 
 export function runDetection(opts: DetectionOptions): DetectionResult {
   const dbs = opts.databases;
@@ -94,6 +98,10 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
   const sessions: EngineSession[] = dbs.map((d) => createEngine(d.db, { params: opts.params }));
   const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })), { detector: opts.detector, scale: opts.scale });
   const n = dbs.length;
+  // What each database searches between folds: everything, or on the tune side only its tune windows.
+  const side = splitSide(opts.split ?? 'all');
+  const base = dbs.map((d) => side.searchable(d.db, d.activity, null));
+  base.forEach((m, i) => { if (m) sessions[i].keepWindows(m); });
   const confusion = names.map(() => new Array<number>(n).fill(0));
   const trials: DetectionTrial[] = [];
   const replays: Replay[] = [];
@@ -108,9 +116,10 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
   if (!opts.externalOnly) {
     dbs.forEach((d, i) => {
       for (const fold of crossTrialFolds(d.db)) {
-        const segs = fold.segments.filter((s) => !opts.segmentFilter || opts.segmentFilter(d, fold, s));
-        if (segs.length === 0) continue;
-        replays.push({ activity: i, name: `${d.name} ${fold.name}`, ...recordAll(d, segs, fold.subject), keep: { db: i, mask: fold.keep } });
+        const segs = side.segments(d.db, d.activity, fold.segments);
+        const mask = side.foldSearchable(d.db, d.activity, fold);
+        if (segs.length === 0 || (mask && !mask.some((k) => k))) continue;
+        replays.push({ activity: i, name: `${d.name} ${fold.name}`, ...recordAll(d, segs, fold.subject), keep: { db: i, mask } });
       }
     });
   }
@@ -119,14 +128,14 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
     if (truth < 0) throw new Error(`external trials of ${x.against.activity}: no such activity among ${names.join(', ')}`);
     for (const fold of externalFolds(x)) {
       // The searched database of the trial's activity leaves the trial out if it holds it.
-      replays.push({ activity: truth, name: `${x.source.name} ${fold.name}`, ...recordAll(x.source, fold.segments, fold.subject), keep: { db: truth, mask: fold.keep } });
+      replays.push({ activity: truth, name: `${x.source.name} ${fold.name}`, ...recordAll(x.source, fold.segments, fold.subject), keep: { db: truth, mask: side.searchable(dbs[truth].db, dbs[truth].activity, fold.keep) } });
     }
   }
 
   const pose = new Float32Array(POSE_FLOATS);
   const withKeep = <T>(keep: Replay['keep'], f: () => T): T => {
     if (keep) sessions[keep.db].keepWindows(keep.mask);
-    try { return f(); } finally { if (keep) sessions[keep.db].keepWindows(null); }
+    try { return f(); } finally { if (keep) sessions[keep.db].keepWindows(base[keep.db]); }
   };
 
   for (const r of replays) {
@@ -171,8 +180,8 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
         auto.solve(input, pose);
         if (auto.detector.chosen === b) { seconds = input[IN_TIME] - t0; break; }
       }
-      if (ra.keep) sessions[ra.keep.db].keepWindows(null);
-      if (rb.keep) sessions[rb.keep.db].keepWindows(null);
+      if (ra.keep) sessions[ra.keep.db].keepWindows(base[ra.keep.db]);
+      if (rb.keep) sessions[rb.keep.db].keepWindows(base[rb.keep.db]);
       switches.push({ from: names[a], to: names[b], fromTrial: ra.name, toTrial: rb.name, seconds, fromShown });
       opts.log?.(`detect: switch ${ra.name} → ${rb.name}: ${seconds === null ? 'never' : `${seconds.toFixed(2)} s`}${fromShown ? '' : ` (${names[a]} not shown at the change)`}`);
     }

@@ -12,9 +12,10 @@ import { AutoSolver } from '../src/engine/auto.ts';
 import type { DetectorParams } from '../src/engine/detect.ts';
 import { OutOfActivityGuard } from '../src/engine/guard.ts';
 import { J, JOINT_COUNT, POSE_FLOATS } from '../src/engine/skeleton.ts';
-import { crossTrialFolds, type Fold, type Segment } from './folds.ts';
+import { crossTrialFolds } from './folds.ts';
 import { idealRecorder, type SegmentRecorder } from './detect.ts';
 import { userBody, type EvalDatabase } from './runner.ts';
+import { splitSide, type SplitName } from './split.ts';
 
 export interface FallbackPair {
   replayed: string;
@@ -42,7 +43,8 @@ export interface FallbackResult {
 export interface FallbackOptions {
   databases: EvalDatabase[];
   params?: SessionParams;
-  segmentFilter?: (db: EvalDatabase, fold: Fold, segment: Segment) => boolean;
+  /** The side of the tuning split replayed and searched (as DetectionOptions.split). Default 'all'. */
+  split?: SplitName;
   maxFramesPerSegment?: number;
   /** Records a held-out segment as the user's input (see DetectionOptions.record). */
   record?: SegmentRecorder;
@@ -72,15 +74,20 @@ export function runFallback(opts: FallbackOptions): FallbackResult {
   const sessions = dbs.map((d) => createEngine(d.db, { params: opts.params }));
   const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })), { detector: opts.detector });
   const guards = dbs.map(() => new OutOfActivityGuard());
+  const side = splitSide(opts.split ?? 'all');
+  const base = dbs.map((d) => side.searchable(d.db, d.activity, null));
+  base.forEach((m, i) => { if (m) sessions[i].keepWindows(m); });
   const pairs: FallbackPair[] = [];
   const shown = new Float32Array(POSE_FLOATS), guarded = new Float32Array(POSE_FLOATS);
   const recorder = opts.record ?? idealRecorder;
   for (const [ai, A] of dbs.entries()) {
     const acc = dbs.map(() => ({ frames: 0, thr: 0, fell: 0, cmThr: 0, cm: 0, ik: 0 }));
     for (const fold of crossTrialFolds(A.db)) {
-      sessions[ai].keepWindows(fold.keep);
-      for (const seg of fold.segments) {
-        if (opts.segmentFilter && !opts.segmentFilter(A, fold, seg)) continue;
+      const segs = side.segments(A.db, A.activity, fold.segments);
+      const mask = side.foldSearchable(A.db, A.activity, fold);
+      if (segs.length === 0 || (mask && !mask.some((k) => k))) continue;
+      sessions[ai].keepWindows(mask);
+      for (const seg of segs) {
         const cap = opts.maxFramesPerSegment;
         const { rec, body } = recorder(A, cap ? { ...seg, end: Math.min(seg.end, seg.start + cap) } : seg);
         auto.setBody(body ?? userBody(A.db, fold.subject));
@@ -103,7 +110,7 @@ export function runFallback(opts: FallbackOptions): FallbackResult {
           }
         }
       }
-      sessions[ai].keepWindows(null);
+      sessions[ai].keepWindows(base[ai]);
     }
     for (const [bi, a] of acc.entries()) {
       if (a.frames === 0) continue;
