@@ -43,7 +43,15 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     expect(s.state.mode).toBe('xr');
     expect(s.state.targetFps).toBe(90); // Quest 3 offers 72/80/90/120; the databases are 90 Hz
     expect(s.state.sessionFps).toBe(90);
-    expect(s.state.fps).toBeGreaterThan(5);
+    // The measured rate is the one the page really gets (a loaded software renderer draws far below 90):
+    // the app's figure is compared with the page's own count of XR frames over the same stretch.
+    const real = await page.evaluate(async () => {
+      const st = (window as any).__coolmoves.state, f0 = st.xrFrames, t0 = performance.now();
+      await new Promise<void>((done) => { const tick = () => (st.xrFrames >= f0 + 20 ? done() : requestAnimationFrame(tick)); tick(); });
+      return { hz: (st.xrFrames - f0) / ((performance.now() - t0) / 1000), app: st.fps };
+    });
+    expect(real.app).toBeGreaterThan(real.hz / 2);
+    expect(real.app).toBeLessThan(real.hz * 2);
     const t = await page.evaluate(() => performance.now() / 1000);
     expect(Math.abs(s.input[0] - t)).toBeLessThan(2);
   });
