@@ -43,6 +43,8 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     expect(s.state.mode).toBe('xr');
     expect(s.state.targetFps).toBe(90); // Quest 3 offers 72/80/90/120; the databases are 90 Hz
     expect(s.state.sessionFps).toBe(90);
+    const t = await page.evaluate(() => performance.now() / 1000);
+    expect(Math.abs(s.input[0] - t)).toBeLessThan(2);
     // The measured rate is the one the page really gets (a loaded software renderer draws far below 90):
     // the app's figure is compared with the page's own count of XR frames over the same stretch.
     const real = await page.evaluate(async () => {
@@ -52,8 +54,6 @@ describe('immersive-vr session (IWER Quest 3)', () => {
     });
     expect(real.app).toBeGreaterThan(real.hz / 2);
     expect(real.app).toBeLessThan(real.hz * 2);
-    const t = await page.evaluate(() => performance.now() / 1000);
-    expect(Math.abs(s.input[0] - t)).toBeLessThan(2);
   });
 
   it('the avatars follow a punching trajectory: wrists within 5 cm of the controllers, legs move, no NaN', async () => {
