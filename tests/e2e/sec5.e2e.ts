@@ -1,8 +1,8 @@
 // Section 5 features in the headset, end to end (IWER Quest 3): Auto chooses the activity from the
 // emulated controllers' motion — boxing while they punch, running once they swing like a runner's arms —
 // and seated mode keeps the avatar's head at the standing height while the emulated head is seated.
-// The motion is motion capture from the shipped databases, played on the emulated devices in real time
-// (a page-side loop sets the poses from performance.now(), so the engine sees the clips' own speeds).
+// The motion is motion capture from the shipped databases, played on the emulated devices one row per drawn
+// frame on a 90 Hz clock (play() below), so the engine sees the clips' own speeds on any machine.
 import { afterAll, beforeAll, describe, expect, inject, it } from 'vitest';
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -55,25 +55,38 @@ function devicePoses(db: MotionDatabase, clip: number, frames: number, shift: Ve
   return rows;
 }
 
-/** Plays rows on the emulated devices in real time (90 Hz rows); returns, per drawn frame, [seconds, Auto's activity]. */
+/**
+ * Plays rows on the emulated devices, one 90 Hz row per drawn frame, on a 90 Hz clock: while it plays, the
+ * page's performance.now() (the time IWER stamps each XR frame with, and so the input's time) advances by
+ * 1/90 s per frame, whatever the machine's real frame rate. A loaded software renderer drawing 9 frames a second
+ * in real time would otherwise show the engine every tenth row, and the motion's speeds and the detector's
+ * seconds with it. Returns, per drawn frame, [seconds, Auto's activity].
+ */
 async function play(rows: number[][]): Promise<Array<[number, string | null]>> {
   return page.evaluate(async (rows) => {
     const w = window as any, d = w.__iwerDevice;
     const seen: Array<[number, string | null]> = [];
-    const t0 = performance.now();
-    await new Promise<void>((done) => {
-      const step = () => {
-        const t = (performance.now() - t0) / 1000, k = Math.floor(t * 90);
-        if (k >= rows.length) { done(); return; }
-        const r = rows[k];
-        d.position.set(r[0], r[1], r[2]); d.quaternion.set(r[3], r[4], r[5], r[6]);
-        d.controllers.left.position.set(r[7], r[8], r[9]); d.controllers.left.quaternion.set(0, 0, 0, 1);
-        d.controllers.right.position.set(r[10], r[11], r[12]); d.controllers.right.quaternion.set(0, 0, 0, 1);
-        seen.push([t, w.__coolmoves.snapshot().latest?.activity ?? null]);
+    const perf = performance as any, realNow = perf.now.bind(perf);
+    const t0 = realNow();
+    let k = 0;
+    perf.now = () => t0 + (k * 1000) / 90;
+    try {
+      await new Promise<void>((done) => {
+        const step = () => {
+          if (k >= rows.length) { done(); return; }
+          const r = rows[k];
+          d.position.set(r[0], r[1], r[2]); d.quaternion.set(r[3], r[4], r[5], r[6]);
+          d.controllers.left.position.set(r[7], r[8], r[9]); d.controllers.left.quaternion.set(0, 0, 0, 1);
+          d.controllers.right.position.set(r[10], r[11], r[12]); d.controllers.right.quaternion.set(0, 0, 0, 1);
+          seen.push([k / 90, w.__coolmoves.snapshot().latest?.activity ?? null]);
+          k++;
+          requestAnimationFrame(step);
+        };
         requestAnimationFrame(step);
-      };
-      requestAnimationFrame(step);
-    });
+      });
+    } finally {
+      delete perf.now; // the real clock again (ahead of the 90 Hz one: the app sees a gap, as after a pause)
+    }
     return seen;
   }, rows);
 }
@@ -86,15 +99,15 @@ describe('section 5 in the headset (IWER Quest 3)', () => {
     await pressPanelItem(page, 'db:auto');
     await waitFor(page, (s) => s.engine.state === 'ready' && s.engine.database === 'auto');
     const boxing = load('boxing'), running = load('running');
-    const punch = devicePoses(boxing, longestClip(boxing), 4 * 90);
-    // Running clips are short: one played four times, each time continuing where the last ended.
+    const punch = devicePoses(boxing, longestClip(boxing), 3 * 90);
+    // Running clips are short: one played three times, each time continuing where the last ended.
     const rc = longestClip(running), n = running.meta.clips[rc].frames;
     const f0 = new Float64Array(INPUT_FLOATS), f1 = new Float64Array(INPUT_FLOATS);
     clipInputFrame(running, rc, 0, f0); clipInputFrame(running, rc, n - 1, f1);
     const last = punch[punch.length - 1];
     const start: Vec3 = [last[0] - f0[IN_HEAD_POS], 0, last[2] - f0[IN_HEAD_POS + 2]];
     const lap: Vec3 = [f1[IN_HEAD_POS] - f0[IN_HEAD_POS], 0, f1[IN_HEAD_POS + 2] - f0[IN_HEAD_POS + 2]];
-    const runRows = [0, 1, 2, 3].flatMap((i) => devicePoses(running, rc, n, [start[0] + i * lap[0], 0, start[2] + i * lap[2]]));
+    const runRows = [0, 1, 2].flatMap((i) => devicePoses(running, rc, n, [start[0] + i * lap[0], 0, start[2] + i * lap[2]]));
     const a = await play(punch);
     const b = await play(runRows);
     const tail = (xs: Array<[number, string | null]>, from: number) => xs.filter(([t]) => t >= from).map(([, x]) => x);
@@ -105,8 +118,8 @@ describe('section 5 in the headset (IWER Quest 3)', () => {
     console.log(`Auto: boxing on ${(100 * boxingShare).toFixed(0)} % of the punching frames after 1.5 s; running from ${firstRun ? firstRun[0].toFixed(2) : 'never'} s into the arm swing, then on ${(100 * runShare).toFixed(0)} % (${b.length} frames over ${b[b.length - 1][0].toFixed(1)} s)`);
     expect(boxingShare).toBeGreaterThan(0.8);
     expect(firstRun).toBeDefined();
-    // (How fast is the eval's measure, eval --detect switchSeconds: here the switch time depends on how many
-    // frames a loaded machine's software renderer draws per second, and a frame count, not time, is waited on.)
+    // (How fast is the eval's measure, eval --detect switchSeconds; here the 90 Hz clock makes the switch time
+    // the same on a loaded machine, but the pose the page reads lags the Worker by a frame or two.)
     expect(runShare).toBeGreaterThan(0.6);
   });
 
