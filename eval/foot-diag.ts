@@ -5,6 +5,7 @@
 // of eval/device.ts DelayedSolver), and the lock's releases by cause (FootLock.releasedBy).
 //
 //   node .build/eval/foot-diag.js [--split tune|holdout|all] [--params JSON] [--db NAME]… [--json FILE]
+//        [--oracle] [--oracle-engine] [--cost]     (the oracle lock; the lock's freeCm cost decomposed: see LockCost)
 //
 // Same folds, device input and segment cutting as the evaluation runner (eval/runner.ts); the CoolMoves
 // condition only.
@@ -21,7 +22,9 @@ import { extrasLoader, loadDatabases, parseArgs } from './cli.ts';
 import { planTasks, type EvalDatabase } from './runner.ts';
 import { DEFAULT_DEVICE, DelayedSolver, deviceRecording } from './device.ts';
 import { dropUntunedWindows, segmentRanges, type SplitName } from './split.ts';
-import { plantedAnkleSpeed } from './metrics.ts';
+import { distinctJoints, jointGroups, plantedAnkleSpeed } from './metrics.ts';
+
+const FREE_JOINTS = new Map<MotionDatabase, readonly number[]>();
 
 export const FOOT_STATES = ['locked', 'blending', 'contact', 'none'] as const;
 export type FootStateName = (typeof FOOT_STATES)[number];
@@ -89,9 +92,18 @@ export function describe(name: string, d: FootDiagnosis): string {
 }
 
 /** Runs the diagnosis over the databases: per "activity protocol" and overall per protocol. */
-export function diagnose(databases: EvalDatabase[], params: SessionParams, split: SplitName, log: (l: string) => void = () => {}, oracle = false): Record<string, FootDiagnosis> {
+/**
+ * The lock's freeCm cost, decomposed (addOracleFrame) against the same segment replayed with the lock off: 'own' —
+ * the engine's lock on its own contact (`--cost`); 'oracle' — the engine's lock fed the truth's planted flags through
+ * Accentuator.contactOverride (`--oracle-engine`: the whole engine and display path, unlike --oracle's replay).
+ */
+export type LockCost = 'own' | 'oracle' | null;
+
+export function diagnose(databases: EvalDatabase[], params: SessionParams, split: SplitName, log: (l: string) => void = () => {}, oracle = false, cost: LockCost = null): Record<string, FootDiagnosis> {
   const extras = extrasLoader();
-  const base = { ...DEFAULT_ACCENT_PARAMS, ...params };
+  const lockParams = { ...DEFAULT_ACCENT_PARAMS, ...params, footLock: true };
+  // With the oracle the engine runs unlocked: the oracle lock is then the only lock on its poses.
+  const base = oracle ? { ...lockParams, footLock: false } : lockParams;
   const out: Record<string, FootDiagnosis> = {};
   const engines = new Map<EvalDatabase, EngineSession>();
   for (const task of planTasks({ databases, protocols: ['crossTrial', 'crossSubject'] })) {
@@ -110,8 +122,26 @@ export function diagnose(databases: EvalDatabase[], params: SessionParams, split
     const d = (out[`${activity} ${protocol}`] ??= emptyDiagnosis());
     for (const seg of segs) {
       const rec = deviceRecording(srcDb, extras(database), seg, DEFAULT_DEVICE);
+      // --cost / --oracle-engine: the segment first replayed with the lock off (the reference poses), then with the
+      // lock on (fed the truth's planted flags for the oracle); the diagnosis describes the second.
+      let offInner: Float32Array | null = null;
+      const override = cost === 'oracle' ? new Float64Array(2) : null;
+      if (cost) {
+        offInner = new Float32Array(rec.frames * POSE_FLOATS);
+        engine.setParams({ ...lockParams, footLock: false });
+        engine.accentuator.contactOverride = null;
+        const eng = engine, rows = offInner;
+        let u = 0;
+        const rec0 = { reset: () => eng.reset(), setBody: (b: Parameters<EngineSession['setBody']>[0]) => eng.setBody(b), solve: (input: Float64Array, pose: Float32Array) => { eng.solve(input, pose); rows.set(pose, u * POSE_FLOATS); } };
+        const off = new DelayedSolver(rec0, DEFAULT_DEVICE.delayFrames), scratch = new Float32Array(POSE_FLOATS);
+        off.setBody(rec.calibration.body); off.reset();
+        for (u = 0; u < rec.frames; u++) off.solve(rec.input.subarray(u * INPUT_FLOATS, (u + 1) * INPUT_FLOATS), scratch);
+        engine.setParams(lockParams);
+        engine.accentuator.contactOverride = override;
+      }
       const inner = new Float32Array(rec.frames * POSE_FLOATS), shown = new Float32Array(rec.frames * POSE_FLOATS);
       const states = new Uint8Array(rec.frames), innerStates = new Uint8Array(rec.frames);
+      const stages = process.env.FOOT_DIAG_STAGES ? new Float64Array(STAGE_NAMES.length * 6 * rec.frames) : null;
       const targets = new Float64Array(6 * rec.frames), weights = new Float64Array(2 * rec.frames), ikFeet = new Float64Array(4 * rec.frames);
       // The Worker's own pose per input frame, recorded on its way into the display path.
       let t = 0;
@@ -120,6 +150,7 @@ export function diagnose(databases: EvalDatabase[], params: SessionParams, split
         reset: () => eng.reset(), setBody: (b: Parameters<EngineSession['setBody']>[0]) => eng.setBody(b),
         solve: (input: Float64Array, pose: Float32Array) => {
           eng.solve(input, pose); inner.set(pose, t * POSE_FLOATS);
+          if (stages) recordStages(eng, pose, stages, t);
           const fl = eng.accentuator.footLock;
           targets.set(fl.target, 6 * t); ikFeet[4 * t] = eng.accentuator.ik[3 * J.leftFoot]; ikFeet[4 * t + 1] = eng.accentuator.ik[3 * J.leftFoot + 2]; ikFeet[4 * t + 2] = eng.accentuator.ik[3 * J.rightFoot]; ikFeet[4 * t + 3] = eng.accentuator.ik[3 * J.rightFoot + 2]; innerStates[t] = eng.footState; weights[2 * t] = fl.weight[0]; weights[2 * t + 1] = fl.weight[1];
         },
@@ -130,6 +161,7 @@ export function diagnose(databases: EvalDatabase[], params: SessionParams, split
       solver.reset();
       const fl = engine.accentuator.footLock;
       for (t = 0; t < rec.frames; t++) {
+        if (override) for (let foot = 0; foot < 2; foot++) override[foot] = plantedAnkleSpeed(rec.truth, t, 3 * (foot === 0 ? J.leftFoot : J.rightFoot), 90) >= 0 ? 1 : 0;
         solver.solve(rec.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS), shown.subarray(t * POSE_FLOATS, (t + 1) * POSE_FLOATS));
         states[t] = solver.footState ?? 0;
       }
@@ -138,7 +170,21 @@ export function diagnose(databases: EvalDatabase[], params: SessionParams, split
       one.locks = fl.locks;
       RELEASE_CAUSES.forEach((c, k) => { one.releasedBy[c] = fl.releasedBy[k]; });
       mergeDiagnosis(d, one);
-      if (oracle) oracleLock(`${activity} ${protocol}`, engine, task.searched.db, inner, rec.truth, rec.input, rec.frames, { ...base, footLock: true });
+      if (offInner) {
+        engine.accentuator.contactOverride = null;
+        const oc = (ORACLE_COST[`${activity} ${protocol}`] ??= emptyOracleCost());
+        const free = (FREE_JOINTS.get(task.searched.db) ?? FREE_JOINTS.set(task.searched.db, jointGroups(distinctJoints(task.searched.db)).free).get(task.searched.db))!;
+        const cls = new Uint8Array(2), planted = new Uint8Array(2);
+        for (let u = 0; u < rec.frames; u++) {
+          for (let foot = 0; foot < 2; foot++) {
+            cls[foot] = stateClass(innerStates[u], foot);
+            planted[foot] = plantedAnkleSpeed(rec.truth, u, 3 * (foot === 0 ? J.leftFoot : J.rightFoot), 90) >= 0 ? 1 : 0;
+          }
+          addOracleFrame(oc, free, inner, u * POSE_FLOATS, offInner, u * POSE_FLOATS, rec.truth, u * POSE_FLOATS, cls, planted);
+        }
+      }
+      if (oracle) oracleLock(`${activity} ${protocol}`, engine, task.searched.db, inner, rec.truth, rec.input, rec.frames, lockParams);
+      if (stages) stageStats(`${activity} ${protocol}`, stages, rec.truth, rec.frames);
       if (process.env.FOOT_DIAG_POPS) popStats(`${activity} ${protocol}`, inner, innerStates, rec.frames);
       if (process.env.FOOT_DIAG_SIGNALS) signalStats(`${activity} ${protocol}`, rec.truth, rec.input, targets, weights, ikFeet, rec.frames);
       if (process.env.FOOT_DIAG_HEIGHTS) heightStats(`${activity} ${protocol}`, inner, rec.truth, innerStates, targets, weights, rec.frames);
@@ -154,15 +200,108 @@ export function diagnose(databases: EvalDatabase[], params: SessionParams, split
 }
 
 /**
- * The oracle lock (a diagnostic that knows the answer): the Worker's poses replayed through a fresh FootLock whose
+ * The oracle lock (a diagnostic that knows the answer): the Worker's poses — the engine run with footLock off, so
+ * that the oracle's is the only lock on them — replayed through a fresh FootLock whose
  * contact weight is the truth's own planted flag (PLANTED_*), scored for skate and lower-body error against the
  * same poses unlocked. How far better contact alone could take the lock.
+ *
+ * Its error cost is decomposed (oracleCost): per joint group of the free joints and per frame class — a leg's
+ * joints by its own foot's state (lockClass: held, lock-in, release, free), the
+ * trunk's by the feet's (the lower class of the two: held when either is) — the Σ of (locked − unlocked) joint error over the free joints,
+ * divided by their count and the frames, so the cells add up to the lock's freeCm cost. And, over the held
+ * foot-frames, how the truth sits against the offset d = held ankle − the pose's ankle (horizontal): the
+ * regression slope β = ⟨d, e⟩ / ⟨d, d⟩ of e = truth − pose for the hips, the foot's knee and its ankle (β 1 for
+ * the ankle: the lock is where the truth's foot is; β of the hips: how far the truth's pelvis goes with a held foot).
  */
+export const COST_GROUPS = ['hips', 'trunk', 'arms', 'thighs', 'knees', 'ankles', 'toes'] as const;
+export const COST_CLASSES = ['held', 'lockIn', 'release', 'free'] as const;
+const GROUP_OF: Record<number, number> = {
+  [J.hips]: 0, [J.spine]: 1, [J.chest]: 1, [J.neck]: 1,
+  [J.leftShoulder]: 2, [J.leftUpperArm]: 2, [J.leftLowerArm]: 2, [J.rightShoulder]: 2, [J.rightUpperArm]: 2, [J.rightLowerArm]: 2,
+  [J.leftUpperLeg]: 3, [J.rightUpperLeg]: 3, [J.leftLowerLeg]: 4, [J.rightLowerLeg]: 4, [J.leftFoot]: 5, [J.rightFoot]: 5, [J.leftToes]: 6, [J.rightToes]: 6,
+};
+/** The foot (0 left, 1 right) a joint's class follows; −1 for the trunk and arms (either foot). */
+const LEG_OF: Record<number, number> = {
+  [J.leftUpperLeg]: 0, [J.leftLowerLeg]: 0, [J.leftFoot]: 0, [J.leftToes]: 0, [J.rightUpperLeg]: 1, [J.rightLowerLeg]: 1, [J.rightFoot]: 1, [J.rightToes]: 1,
+};
+export interface OracleCost {
+  /** Frames, and the free joints' count they were scored over. */
+  frames: number; joints: number;
+  /** [group × class]: Σ (locked − unlocked) error (m), and the joint-frames. */
+  cost: Float64Array; count: Float64Array;
+  /** Σ unlocked error over the free joints (m), for the lock-off freeCm. */
+  errOff: number;
+  /** Over held foot-frames: Σ⟨d, d⟩ and Σ⟨d, e⟩ for hips, knee, ankle (horizontal, m²). */
+  dd: number; de: Float64Array;
+  /** Held foot-frames, and those of them where the truth's ankle is planted (the hold's precision). */
+  held: number; heldPlanted: number;
+}
+export function emptyOracleCost(): OracleCost {
+  return { frames: 0, joints: 0, cost: new Float64Array(COST_GROUPS.length * COST_CLASSES.length), count: new Float64Array(COST_GROUPS.length * COST_CLASSES.length), errOff: 0, dd: 0, de: new Float64Array(3), held: 0, heldPlanted: 0 };
+}
+export function mergeOracleCost(into: OracleCost, from: OracleCost): void {
+  into.frames += from.frames; into.joints = from.joints || into.joints; into.errOff += from.errOff; into.dd += from.dd;
+  into.held += from.held; into.heldPlanted += from.heldPlanted;
+  for (let i = 0; i < into.cost.length; i++) { into.cost[i] += from.cost[i]; into.count[i] += from.count[i]; }
+  for (let i = 0; i < 3; i++) into.de[i] += from.de[i];
+}
+/** A foot's class in the oracle lock: 0 held (locked, settled), 1 lock-in (locked, easing onto its point), 2 release
+ * (easing back to the pose), 3 free. */
+export function lockClass(fl: FootLock, foot: number): number {
+  return fl.locked[foot] ? (fl.blending[foot] ? 1 : 0) : fl.blending[foot] ? 2 : 3;
+}
+/** lockClass from footStateBits (foot-lock.ts). */
+export function stateClass(bits: number, foot: number): number {
+  const b = foot === 0 ? bits : bits >> 3;
+  return b & FOOT_LOCKED_L ? (b & FOOT_BLEND_L ? 1 : 0) : b & FOOT_BLEND_L ? 2 : 3;
+}
+/**
+ * Adds one frame to `c`: `locked` and `off` are the pose with and without the lock, `truth` the ground truth (all
+ * POSE_FLOATS at their offsets), `cls` the feet's lockClass, `target` the pose's ankles (xyz per foot) and `held`
+ * the locked ankles, `planted` per foot 1 where the truth's ankle is planted. `free` lists the free joints.
+ */
+export function addOracleFrame(c: OracleCost, free: readonly number[], locked: ArrayLike<number>, lo: number, off: ArrayLike<number>, oo: number, truth: ArrayLike<number>, to: number, cls: ArrayLike<number>, planted: ArrayLike<number>): void {
+  const G = COST_CLASSES.length;
+  c.frames++; c.joints = free.length;
+  for (const j of free) {
+    const i = 3 * j;
+    const eOn = Math.hypot(locked[lo + i] - truth[to + i], locked[lo + i + 1] - truth[to + i + 1], locked[lo + i + 2] - truth[to + i + 2]);
+    const eOff = Math.hypot(off[oo + i] - truth[to + i], off[oo + i + 1] - truth[to + i + 1], off[oo + i + 2] - truth[to + i + 2]);
+    const leg = LEG_OF[j] ?? -1;
+    const k = leg >= 0 ? cls[leg] : Math.min(cls[0], cls[1]);
+    const cell = GROUP_OF[j] * G + k;
+    c.cost[cell] += eOn - eOff; c.count[cell]++;
+    c.errOff += eOff;
+  }
+  for (let foot = 0; foot < 2; foot++) {
+    if (cls[foot] !== 0) continue;
+    c.held++; if (planted[foot]) c.heldPlanted++;
+    const a = 3 * (foot === 0 ? J.leftFoot : J.rightFoot), kn = 3 * (foot === 0 ? J.leftLowerLeg : J.rightLowerLeg), h = 3 * J.hips;
+    const dx = locked[lo + a] - off[oo + a], dz = locked[lo + a + 2] - off[oo + a + 2];
+    c.dd += dx * dx + dz * dz;
+    let q = 0;
+    for (const i of [h, kn, a]) c.de[q++] += dx * (truth[to + i] - off[oo + i]) + dz * (truth[to + i + 2] - off[oo + i + 2]);
+  }
+}
+/** The decomposition as table rows: per class, each group's contribution to freeCm (cm) and its share of frames. */
+export function describeOracleCost(name: string, c: OracleCost): string {
+  const G = COST_CLASSES.length, n = Math.max(1, c.frames * c.joints);
+  const total = c.cost.reduce((s, x) => s + x, 0);
+  const rows = COST_CLASSES.map((cl, k) => `${cl}: ` + COST_GROUPS.map((g, gi) => `${g} ${(100 * c.cost[gi * G + k] / n).toFixed(3)}`).join(' ')
+    + ` | Σ ${(100 * COST_GROUPS.reduce((s, _g, gi) => s + c.cost[gi * G + k], 0) / n).toFixed(3)} cm`);
+  const beta = ['hips', 'knee', 'ankle'].map((b, q) => `${b} ${(c.de[q] / Math.max(1e-12, c.dd)).toFixed(2)}`).join(' ');
+  return `lock freeCm cost ${name}: ${(100 * total / n).toFixed(3)} cm (lock off ${(100 * c.errOff / n).toFixed(2)}); held offset rms ${(100 * Math.sqrt(c.dd / Math.max(1, c.held))).toFixed(1)} cm, truth planted on ${(100 * c.heldPlanted / Math.max(1, c.held)).toFixed(0)} % of held foot-frames, β ${beta}\n    ${rows.join('\n    ')}`;
+}
+
 const ORACLE: Record<string, { n: number; skate: number; skateOff: number; err: number; errOff: number; frames: number }> = {};
+const ORACLE_COST: Record<string, OracleCost> = {};
 function oracleLock(key: string, engine: EngineSession, db: MotionDatabase, inner: Float32Array, truth: Float32Array, input: Float64Array, frames: number, params: AccentParams): void {
-  void engine; void db;
+  void engine;
   const o = (ORACLE[key] ??= { n: 0, skate: 0, skateOff: 0, err: 0, errOff: 0, frames: 0 });
+  const oc = (ORACLE_COST[key] ??= emptyOracleCost());
+  const free = (FREE_JOINTS.get(db) ?? FREE_JOINTS.set(db, jointGroups(distinctJoints(db)).free).get(db))!;
   const fl = new FootLock(), lengths = new Float64Array(JOINT_COUNT), pose = new Float32Array(POSE_FLOATS), prev = new Float32Array(POSE_FLOATS);
+  const cls = new Uint8Array(2);
   const lower = [J.leftLowerLeg, J.leftFoot, J.leftToes, J.rightLowerLeg, J.rightFoot, J.rightToes];
   for (let t = 0; t < frames; t++) {
     const src = inner.subarray(t * POSE_FLOATS, (t + 1) * POSE_FLOATS);
@@ -180,6 +319,8 @@ function oracleLock(key: string, engine: EngineSession, db: MotionDatabase, inne
       io[FL_WEIGHT_L + foot] = plantedAnkleSpeed(truth, t, i, 90) >= 0 ? 1 : 0;
     }
     fl.apply(pose, lengths, params);
+    cls[0] = lockClass(fl, 0); cls[1] = lockClass(fl, 1);
+    addOracleFrame(oc, free, pose, 0, inner, t * POSE_FLOATS, truth, t * POSE_FLOATS, cls, io.subarray(FL_WEIGHT_L, FL_WEIGHT_L + 2));
     if (t > 0) {
       const g = t * POSE_FLOATS, gp = g - POSE_FLOATS;
       for (const j of [J.leftFoot, J.rightFoot]) {
@@ -197,6 +338,44 @@ function oracleLock(key: string, engine: EngineSession, db: MotionDatabase, inne
     }
     o.frames++;
     prev.set(pose);
+  }
+}
+
+/**
+ * FOOT_DIAG_STAGES: the ankles' world positions at each stage of the Worker's frame — the frame's blend and the
+ * smoothed pose (both head-relative, hung from this frame's head as compose hangs them), the pose with exact
+ * bones before the hands are pulled (unpulled), the output — and their mean horizontal speed over the truth's
+ * planted ankle-frames: which stage moves a planted foot.
+ */
+const STAGE_NAMES = ['head', 'blend', 'clipMotion', 'smoothed', 'unpulled', 'output'] as const;
+function recordStages(eng: EngineSession, pose: Float32Array, out: Float64Array, t: number): void {
+  const acc = eng.accentuator as unknown as { blended: Float32Array; smoothed: Float32Array; ik: Float32Array; unpulled: Float32Array; motion: Float32Array };
+  const hd = 3 * J.head, ik = acc.ik;
+  const srcs = [ik, acc.blended, acc.motion, acc.smoothed, acc.unpulled, pose];
+  for (let s = 0; s < srcs.length; s++) {
+    for (let foot = 0; foot < 2; foot++) {
+      const a = 3 * (foot === 0 ? J.leftFoot : J.rightFoot), o = (t * STAGE_NAMES.length + s) * 6 + 3 * foot;
+      const p = srcs[s];
+      // clipMotion: the blended matches' own ankle step in their clips' world (motionAhead), accumulated into a path.
+      if (s === 0) { for (let k = 0; k < 3; k++) out[o + k] = ik[hd + k]; continue; }
+      if (s === 2) { for (let k = 0; k < 3; k++) out[o + k] = (t > 0 ? out[o + k - STAGE_NAMES.length * 6] : 0) + p[a + k]; continue; }
+      for (let k = 0; k < 3; k++) out[o + k] = s === 1 || s === 3 ? p[a + k] - p[hd + k] + ik[hd + k] : p[a + k];
+    }
+  }
+}
+const STAGES_SUM: Record<string, Float64Array> = {};
+function stageStats(key: string, st: Float64Array, truth: Float32Array, frames: number): void {
+  const S = (STAGES_SUM[key] ??= new Float64Array(STAGE_NAMES.length + 2));
+  for (let t = 1; t < frames; t++) {
+    for (let foot = 0; foot < 2; foot++) {
+      if (!(plantedAnkleSpeed(truth, t, 3 * (foot === 0 ? J.leftFoot : J.rightFoot), 90) >= 0)) continue;
+      S[STAGE_NAMES.length]++;
+      { const o = (t * STAGE_NAMES.length) * 6 + 3 * foot; S[STAGE_NAMES.length + 1] += Math.hypot(st[o + 6] - st[o + 18], st[o + 8] - st[o + 20]); }
+      for (let s = 0; s < STAGE_NAMES.length; s++) {
+        const o = (t * STAGE_NAMES.length + s) * 6 + 3 * foot, q = o - STAGE_NAMES.length * 6;
+        if (st[o] === st[o]) S[s] += Math.hypot(st[o] - st[q], st[o + 2] - st[q + 2]) * 90;
+      }
+    }
   }
 }
 
@@ -256,16 +435,18 @@ function heightStats(key: string, inner: Float32Array, truth: Float32Array, stat
 }
 
 function main(argv: string[]): void {
-  let json = '', oracle = false;
+  let json = '', oracle = false, cost: LockCost = null;
   const rest: string[] = [];
   for (let i = 0; i < argv.length; i++) {
     if (argv[i] === '--json') json = argv[++i];
     else if (argv[i] === '--oracle') oracle = true;
+    else if (argv[i] === '--oracle-engine') cost = 'oracle';
+    else if (argv[i] === '--cost') cost = 'own';
     else rest.push(argv[i]);
   }
   const o = parseArgs(rest);
   const t0 = performance.now();
-  const r = diagnose(loadDatabases(o), o.params, o.split, () => {}, oracle);
+  const r = diagnose(loadDatabases(o), o.params, o.split, () => {}, oracle, cost);
   console.log(`foot-diag: split ${o.split}, params ${JSON.stringify(o.params)}`);
   for (const [k, d] of Object.entries(r)) console.log(describe(k, d));
   for (const protocol of ['crossTrial', 'crossSubject']) {
@@ -274,6 +455,13 @@ function main(argv: string[]): void {
     if (all.frames > 0) ORACLE[`all ${protocol}`] = all;
   }
   for (const [k, o] of Object.entries(ORACLE)) console.log(`oracle lock ${k}: skate ${(100 * o.skate / o.n).toFixed(1)} cm/s (the Worker's poses ${(100 * o.skateOff / o.n).toFixed(1)}), knees-ankles-toes error ${(100 * o.err / o.frames).toFixed(2)} cm (${(100 * o.errOff / o.frames).toFixed(2)})`);
+  for (const protocol of ['crossTrial', 'crossSubject']) {
+    const all = emptyOracleCost();
+    for (const [k, c] of Object.entries(ORACLE_COST)) if (k.endsWith(protocol)) mergeOracleCost(all, c);
+    if (all.frames > 0) ORACLE_COST[`all ${protocol}`] = all;
+  }
+  for (const [k, c] of Object.entries(ORACLE_COST)) console.log(describeOracleCost(k, c));
+  for (const [k, S] of Object.entries(STAGES_SUM)) console.log(`stages ${k}: ` + STAGE_NAMES.map((n, i) => `${n} ${(100 * S[i] / Math.max(1, S[STAGE_NAMES.length])).toFixed(1)}`).join(' · ') + ` cm/s; blend − smoothed ankle gap ${(100 * S[STAGE_NAMES.length + 1] / Math.max(1, S[STAGE_NAMES.length])).toFixed(1)} cm`);
   for (const [k, e] of Object.entries(POPS)) console.log(`pops (Worker's pose) ${k}: ${e[0]} events, largest ${(100 * e[1]).toFixed(2)} cm, ${e[2]} over 2 cm`);
   for (const [k, S] of Object.entries(SIG)) console.log(k, Object.entries(S).map(([n, [tp, p, g]]) => `${n}: P ${(tp / Math.max(1, p)).toFixed(2)} R ${(tp / Math.max(1, g)).toFixed(2)}`).join(' · '));
   for (const [k, h] of Object.entries(HSTAT)) console.log(k, 'unlocked planted: pose ankle height <6/<9/<12/≥12 cm × speed <0.3/<0.6/<1/≥1 m/s', JSON.stringify(h.map((r) => r.slice(0, 4))), 'mean weight', h.map((r) => (r[4] / Math.max(1, r[0] + r[1] + r[2] + r[3])).toFixed(2)).join('/'));

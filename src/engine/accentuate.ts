@@ -173,6 +173,12 @@ export class Accentuator implements PoseSolver {
    * per-foot state (the panel's overlay reads them). Inactive where the database has no contact labels.
    */
   readonly footLock = new FootLock();
+  /**
+   * A diagnostic input the app never sets: when set, its two entries (left, right, 0…1) replace the matched
+   * windows' blended contact weights before the foot lock reads them (eval/foot-diag.ts --oracle-engine feeds it
+   * the truth's planted flags, to measure the engine's own lock with contact it could not have).
+   */
+  contactOverride: Float64Array | null = null;
   readonly timings = new Float64Array(STAGES.length);
 
   private readonly opts: AccentuatorOptions;
@@ -611,6 +617,8 @@ export class Accentuator implements PoseSolver {
         if (bits & rm) io[FL_WEIGHT_R] += w;
       }
     }
+    const o = this.contactOverride;
+    if (o) { io[FL_WEIGHT_L] = o[0]; io[FL_WEIGHT_R] = o[1]; }
   }
 
   /**
