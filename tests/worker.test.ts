@@ -101,6 +101,11 @@ describe.skipIf(!existsSync(TINY))('engine worker protocol', () => {
     const info = await c.load('tests/vectors/tiny.cmdb');
     expect(info.windows).toBe(db().windows);
     expect(c.status.state).toBe('ready');
+    // Where the load's time went (the first pose's breakdown in bench:browser): each stage within the whole.
+    const st = c.status.loadStages!;
+    for (const v of [st.fetchMs, st.readMs, st.engineMs]) { expect(v).toBeGreaterThanOrEqual(0); expect(v).toBeLessThanOrEqual(c.status.loadMs); }
+    expect(st.fetchMs + st.readMs + st.engineMs).toBeLessThanOrEqual(c.status.loadMs + 1e-6);
+    expect(c.status.bootMs).toBeGreaterThan(0);
     const d = db();
     const input = new Float64Array(INPUT_FLOATS);
     let sent = 0;

@@ -59,7 +59,7 @@ async function client(url: string, exchange: Exchange, frames: number, pageWorkM
   }
   c.terminate();
   return {
-    exchange: c.status.exchange, loadMs, firstPoseMs, pageWorkMs,
+    exchange: c.status.exchange, loadMs, firstPoseMs, pageWorkMs, bootMs: c.status.bootMs ?? NaN, loadStages: c.status.loadStages ?? null,
     latency: stats(latency), engine: stats(engineMs), pageFrame: stats(frameGaps), poses: latency.length,
   };
 }

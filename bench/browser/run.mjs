@@ -122,6 +122,8 @@ try {
     console.log(`${r.name.padEnd(20)} ${String(r.windows).padStart(6)} win  frame median ${f(r.frame.medianMs)} ms p99 ${f(r.frame.p99Ms)} ms  brute ${f(r.bruteMedianMs)} ms (frame ${f(r.frameVsBrute, 3)}× brute)  load ${f(r.loadMs, 0)} ms  first pose ${f(r.firstPoseMs, 0)} ms  heap +${r.heapGrowthBytes} B / ${r.heapFrames} frames`);
     for (const [ex, v] of Object.entries(exchanges)) {
       console.log(`${''.padEnd(28)}${ex.padEnd(8)} latency median ${f(v.latency.medianMs)} ms p99 ${f(v.latency.p99Ms)} ms (page frame ${f(v.pageFrame.medianMs, 1)} ms, page work ${v.pageWorkMs} ms, load ${f(v.loadMs, 0)} ms, first pose ${f(v.firstPoseMs, 0)} ms)`);
+      const st = v.loadStages;
+      console.log(`${''.padEnd(36)}first pose: Worker start ${f(v.bootMs, 0)} ms; in the Worker fetch ${st ? f(st.fetchMs, 0) : '?'}, read ${st ? f(st.readMs, 0) : '?'}, engine ${st ? f(st.engineMs, 0) : '?'} ms`);
     }
     console.log(`${''.padEnd(28)}page thread (median/p99 ms): avatar update ${f(page3.avatarUpdate.medianMs)}/${f(page3.avatarUpdate.p99Ms)}, render (2 views) ${f(page3.render.medianMs)}/${f(page3.render.p99Ms)}, skinning ${f(page3.skinning.medianMs)}/${f(page3.skinning.p99Ms)}`);
     console.log(`${''.padEnd(28)}stages (median/p99 ms): ${Object.entries(r.stages).map(([s, v]) => `${s} ${f(v.medianMs, 4)}/${f(v.p99Ms, 4)}`).join(', ')}`);

@@ -9,7 +9,7 @@
 // bench/browser measures both (docs/performance.md); shared is the faster at p99, so 'auto' prefers it.
 import { IN_TIME, INPUT_FLOATS, type BodyCalibration } from '../engine/types.ts';
 import { POSE_FLOATS } from '../engine/skeleton.ts';
-import type { EngineParams, FromWorker, ToWorker } from './protocol.ts';
+import type { EngineParams, FromWorker, LoadStages, ToWorker } from './protocol.ts';
 import type { SolverTraceSink } from '../recording/trace.ts';
 import { canShareMemory } from './isolation.ts';
 import type { Seqlock } from './seqlock.ts';
@@ -27,6 +27,10 @@ export interface EngineStatus {
   database: string | null;
   windows: number;
   loadMs: number;
+  /** The last single-database load's time by stage, in the Worker (undefined for Auto). */
+  loadStages?: LoadStages;
+  /** The Worker's clock when its module had run: how long the current Worker took to start (ms). */
+  bootMs?: number;
   backend: string;
   restarts: number;
   /** How frames travel to the Worker and poses back. */
@@ -313,13 +317,13 @@ export class EngineClient {
     const now = performance.now();
     this.lastReplyAt = now;
     switch (m.type) {
-      case 'ready': break;
+      case 'ready': this.status.bootMs = m.bootMs; break;
       case 'loaded': {
         const p = this.pending.get(m.id);
         if (!p) return; // superseded
         this.pending.delete(m.id);
         this.autoActivities = m.activities ?? null;
-        this.setStatus({ state: 'ready', database: m.name, windows: m.windows, loadMs: m.loadMs, backend: m.backend, error: undefined });
+        this.setStatus({ state: 'ready', database: m.name, windows: m.windows, loadMs: m.loadMs, loadStages: m.stages, backend: m.backend, error: undefined });
         p.resolve({ name: m.name, windows: m.windows, loadMs: m.loadMs });
         break;
       }

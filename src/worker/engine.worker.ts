@@ -95,12 +95,14 @@ async function load(id: number, url: string): Promise<void> {
   const t0 = performance.now();
   try {
     // A server that never finishes the response must not leave the engine loading forever.
-    const { db } = await fetchDb(url);
+    const { db, fetchMs, parseMs } = await fetchDb(url);
     if (token !== loadToken) return; // a newer load superseded this one
+    const t1 = performance.now();
     const s = host.useDatabase(db);
+    const stages = { fetchMs, readMs: parseMs, engineMs: performance.now() - t1 };
     sourceFrom = { url };
     trace?.control({ type: 'loaded', source: sourceFrom });
-    post({ type: 'loaded', id, name: s.name, windows: s.windows, loadMs: performance.now() - t0, buildMs: s.engine!.buildMs, backend: s.backend });
+    post({ type: 'loaded', id, name: s.name, windows: s.windows, loadMs: performance.now() - t0, buildMs: s.engine!.buildMs, backend: s.backend, stages });
   } catch (err) {
     if (token !== loadToken) return;
     const e = err as { code?: string; message?: string; name?: string };
@@ -150,4 +152,4 @@ scope.onmessage = (e: MessageEvent<ToWorker>) => {
     }
   }
 };
-post({ type: 'ready' });
+post({ type: 'ready', bootMs: performance.now() });

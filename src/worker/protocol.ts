@@ -29,10 +29,14 @@ export type ToWorker =
   /** Test hook: makes the worker throw from its message handler, as a crash would. */
   | { type: 'crash' };
 
+/** Where a database load's time went, in the Worker (ms): the download, the read (checks and decoding), the engine. */
+export interface LoadStages { fetchMs: number; readMs: number; engineMs: number }
+
 export type FromWorker =
-  | { type: 'ready' }
+  /** `bootMs`: the Worker's own clock when its module had run (from its creation: script fetch, compile, run). */
+  | { type: 'ready'; bootMs: number }
   /** `activities`: for Auto, the activities it chooses among. */
-  | { type: 'loaded'; id: number; name: string; windows: number; loadMs: number; buildMs: number; backend: string; activities?: string[] }
+  | { type: 'loaded'; id: number; name: string; windows: number; loadMs: number; buildMs: number; backend: string; activities?: string[]; stages?: LoadStages }
   /**
    * `pose` holds POSE_FLOATS joint positions; `input` is the frame's buffer, handed back for reuse;
    * `matchSpeed` the matches' travel speed (m/s, seated running); `activity` the one Auto shows (else null);
