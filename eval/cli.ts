@@ -92,7 +92,7 @@ export const USAGE = `npm run eval -- [options]
   --detect              Auto's activity detection (confusion, accuracy, switch time) and the fallback's
                         cross-activity replay over every activity database, held-out trials (and any
                         --trials); merged into results.json as "detection" and "fallback"
-  --detector JSON       with --detect: detector parameters, e.g. '{"tau":0.3,"margin":0.05}'
+  --detector JSON       with --detect: detector parameters, e.g. '{"switchCost":0.15,"missing":15}'
   --tune-log LABEL      with --detect: append the summary to docs/results/tuning.jsonl`;
 
 export function parseArgs(argv: readonly string[]): CliOptions {
@@ -137,7 +137,7 @@ export function parseArgs(argv: readonly string[]): CliOptions {
       case '--detect': o.detect = true; break;
       case '--detector': {
         const v = JSON.parse(value()) as Record<string, number>;
-        if (typeof v !== 'object' || v === null || Array.isArray(v) || !Object.values(v).every((x) => typeof x === 'number')) throw new Error('--detector is a JSON object of numbers, e.g. \'{"tau":0.3}\'');
+        if (typeof v !== 'object' || v === null || Array.isArray(v) || !Object.values(v).every((x) => typeof x === 'number')) throw new Error('--detector is a JSON object of numbers, e.g. \'{"switchCost":0.15}\'');
         o.detector = v;
         break;
       }

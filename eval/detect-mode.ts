@@ -9,7 +9,7 @@ import { idealRecorder, runDetection, type DetectionResult, type SegmentRecorder
 import { DEFAULT_DEVICE, deviceRecording } from './device.ts';
 import { runFallback, type FallbackResult } from './fallback.ts';
 import type { DetectorParams } from '../src/engine/detect.ts';
-import { GUARD_MARGIN } from '../src/engine/guard.ts';
+import { GUARD_MARGIN, GUARD_WINDOW_SECONDS } from '../src/engine/guard.ts';
 import type { ExternalTrials } from './runner.ts';
 
 export function detectMain(o: CliOptions, command: string): number {
@@ -85,7 +85,7 @@ export function detectionTable(d: DetectionResult): string {
 }
 
 export function fallbackTable(f: FallbackResult): string {
-  const L = [`\nFallback (threshold ${f.threshold}; guard = another activity nearer by ${GUARD_MARGIN} in the detector) — share of frames on the IK pose; freeCm`];
+  const L = [`\nFallback (threshold ${f.threshold}; guard = another activity nearer by ${GUARD_MARGIN} over a ${GUARD_WINDOW_SECONDS} s window) — share of frames on the IK pose; freeCm`];
   L.push(`${'replayed → searched'.padEnd(26)}${'frames'.padStart(8)}${'thresh'.padStart(9)}${'+guard'.padStart(9)}${'CM thr'.padStart(8)}${'CM+g'.padStart(8)}${'IK'.padStart(8)}`);
   for (const r of f.pairs) L.push(`${`${r.replayed} → ${r.searched}`.padEnd(26)}${String(r.frames).padStart(8)}${pct(r.thresholdShare).padStart(9)}${pct(r.fallbackShare).padStart(9)}${r.thresholdFreeCm.toFixed(2).padStart(8)}${r.freeCm.toFixed(2).padStart(8)}${r.ikFreeCm.toFixed(2).padStart(8)}`);
   for (const [name, s] of [['in-activity', f.inActivity], ['out-of-activity', f.outOfActivity]] as const) {

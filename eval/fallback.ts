@@ -73,7 +73,7 @@ export function runFallback(opts: FallbackOptions): FallbackResult {
   const threshold = opts.params?.threshold ?? DEFAULT_ACCENT_PARAMS.threshold;
   const sessions = dbs.map((d) => createEngine(d.db, { params: opts.params }));
   const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })), { detector: opts.detector });
-  const guards = dbs.map(() => new OutOfActivityGuard());
+  const guards = dbs.map(() => new OutOfActivityGuard(dbs.length));
   const side = splitSide(opts.split ?? 'all');
   const base = dbs.map((d) => side.searchable(d.db, d.activity, null));
   base.forEach((m, i) => { if (m) sessions[i].keepWindows(m); });

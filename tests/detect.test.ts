@@ -4,7 +4,7 @@
 import { describe, expect, it } from 'vitest';
 import { ActivityDetector, pooledScale, type DetectionSource } from '../src/engine/detect.ts';
 import { AutoSolver } from '../src/engine/auto.ts';
-import { OutOfActivityGuard } from '../src/engine/guard.ts';
+import { GUARD_WINDOW_SECONDS, OutOfActivityGuard } from '../src/engine/guard.ts';
 import { createEngine } from '../src/engine/session.ts';
 import { referenceHeight } from '../src/engine/retarget.ts';
 import { clipInputFrame } from '../src/engine/replay.ts';
@@ -18,25 +18,39 @@ class Fixed implements DetectionSource {
   matchDistanceIn(_s: Float32Array, out: Float64Array, at: number): void { out[at] = this.d; out[at + 1] = this.d; }
 }
 
+
 describe('activity detector', () => {
-  it('follows the argmin while warming up, then switches only to a clearly nearer activity held for `hold` seconds', () => {
+  it('switches once the other activity\'s summed lead exceeds the switch cost: quickly for a clear lead, in the end for a small one', () => {
+    // Online Viterbi: a lead of L in log distance takes switchCost / L seconds. Round 2's window (τ 0.2 s,
+    // margin 0.05 held 0.25 s) took 0.4 s for the clear lead and never switched for the small one.
     const a = new Fixed(1), b = new Fixed(2);
-    const det = new ActivityDetector(2, new Float32Array(81).fill(1), { tau: 0.1, margin: 0.1, hold: 0.25, warmup: 0.2 });
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1));
+    const K = det.params.switchCost;
     let t = 0;
-    const step = (frames: number) => { for (let k = 0; k < frames; k++) { det.update([a, b], Float64Array.of(t), 0); t += 1 / 90; } };
-    step(5);
+    const until = (want: number, max: number): number => {
+      for (let k = 1; k <= max; k++) { det.update([a, b], Float64Array.of(t), 0); t += 1 / 90; if (det.chosen === want) return k / 90; }
+      return Infinity;
+    };
+    expect(until(0, 1)).toBeCloseTo(1 / 90, 9);
+    until(-1, 90);
     expect(det.chosen).toBe(0);
-    step(60);
-    // b only 5 % nearer: within the margin, never chosen.
-    b.d = 0.95;
-    step(180);
-    expect(det.chosen).toBe(0);
-    // b 50 % nearer: chosen once the scores have crossed and `hold` has passed, not before.
+    expect(det.score[1]).toBeCloseTo(K + Math.log(2) / 90, 9); // the loser trails by the switch cost and one frame
+    // b's matches half as far: a lead of log 2.
     b.d = 0.5;
-    let switchedAt = -1;
-    for (let k = 0; k < 180 && switchedAt < 0; k++) { det.update([a, b], Float64Array.of(t), 0); t += 1 / 90; if (det.chosen === 1) switchedAt = k; }
-    expect(switchedAt).toBeGreaterThan(0.25 * 90 - 1);
-    expect(switchedAt).toBeLessThan(0.6 * 90);
+    const clear = until(1, 180);
+    expect(clear).toBeGreaterThanOrEqual(K / Math.log(2) - 1.5 / 90);
+    expect(clear).toBeLessThan(K / Math.log(2) + 1.5 / 90);
+    expect(clear).toBeLessThan(0.25);
+    until(-1, 90); // b settles in: a trails by the switch cost again
+    // a's matches 4 % nearer than b's: within round 2's margin, yet a's summed lead wins within K / 0.041 s.
+    a.d = 0.48;
+    const small = until(0, 400);
+    expect(small).toBeGreaterThan(K / Math.log(0.5 / 0.48) - 2 / 90);
+    expect(small).toBeLessThan(K / Math.log(0.5 / 0.48) + 2 / 90);
+    // Equal distances: the choice is kept (a tie is no reason to change).
+    b.d = a.d;
+    until(-1, 90);
+    expect(det.chosen).toBe(0);
     // An activity without any match (NaN) never wins.
     const none = new Fixed(Number.NaN);
     const det2 = new ActivityDetector(2, new Float32Array(81).fill(1));
@@ -66,9 +80,10 @@ describe('activity detector: what the tuning changed (each fails with the detect
 
   it('starts from the mean of the frames seen, not from the first one, so a long window still decides a short trial', () => {
     // The first frame is an outlier in favour of a; every later one says b. With τ = 2 s an exponential
-    // window started at the first frame would still favour a when the warm-up ends.
+    // window started at the first frame would still favour a after half a second; the sequence cost starts
+    // from 0 for every activity, i.e. from the sum of the frames seen.
     const a = new Fixed(0.1), b = new Fixed(1);
-    const det = new ActivityDetector(2, new Float32Array(81).fill(1), { tau: 2, warmup: 0.5 });
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1), {});
     let t = run(det, [a, b], 0, 1);
     a.d = 1; b.d = 0.5;
     t = run(det, [a, b], t, 44);
@@ -79,7 +94,7 @@ describe('activity detector: what the tuning changed (each fails with the detect
     // a: nearest on 9 frames of 10 (0.5 vs 1), then one frame 10× farther. Mean raw distance favours b
     // (a 1.45 vs b 1), mean log distance favours a (−0.39 vs 0).
     const a = new Fixed(0.5), b = new Fixed(1);
-    const det = new ActivityDetector(2, new Float32Array(81).fill(1), { tau: 1, warmup: 100 });
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1), {});
     let t = 0;
     for (let r = 0; r < 30; r++) { a.d = 0.5; t = run(det, [a, b], t, 9); a.d = 10; t = run(det, [a, b], t, 1); }
     expect(det.chosen).toBe(0);
@@ -91,8 +106,8 @@ describe('out-of-activity guard', () => {
     // Locked to a. b is 5 % nearer: the detector names b (its margin is 0.05), yet that is its doubt, and the
     // guard (which followed the detector's choice before) stays off; b twice as near: the guard takes over.
     const a = new Fixed(1), b = new Fixed(0.95);
-    const det = new ActivityDetector(2, new Float32Array(81).fill(1), { warmup: 0 });
-    const guard = new OutOfActivityGuard();
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1), {});
+    const guard = new OutOfActivityGuard(2);
     const clock = new Float64Array(1);
     let k = 0;
     const run = (frames: number) => {
@@ -105,6 +120,33 @@ describe('out-of-activity guard', () => {
     b.d = 0.5;
     run(180);
     expect(guard.weight).toBeGreaterThan(0.9);
+  });
+
+  it('weighs the evidence over its own window of GUARD_WINDOW_SECONDS: a lead of 0.4 s does not fire it, one of 3 s does', () => {
+    // Locked to a, the activity the user is doing: b's matches 20 % nearer for 0.4 s (a boxer resting a
+    // moment) is no evidence of another activity. The guard of round 2 read the detector's 0.2 s window
+    // and took the avatar past half-way to the IK pose; the same lead held for 3 s is the user doing b.
+    expect(GUARD_WINDOW_SECONDS).toBeGreaterThan(0.4);
+    const a = new Fixed(1), b = new Fixed(1);
+    const det = new ActivityDetector(2, new Float32Array(81).fill(1));
+    const guard = new OutOfActivityGuard(2);
+    const clock = new Float64Array(1);
+    let k = 0, worst = 0;
+    const run = (frames: number) => {
+      for (let i = 0; i < frames; i++, k++) {
+        clock[0] = k / 90; det.update([a, b], clock, 0); guard.update(det, 0, clock, 0);
+        worst = Math.max(worst, guard.weight);
+      }
+    };
+    run(180);
+    b.d = 0.8; run(36);
+    b.d = 1; run(180);
+    expect(worst).toBeLessThan(0.5);
+    b.d = 0.8; run(270);
+    expect(guard.weight).toBeGreaterThan(0.9);
+    // After a reset of the detector (a new session) the guard starts over from the new frames.
+    det.reset(); b.d = 1; run(2);
+    expect(guard.deficit(0)).toBeCloseTo(0, 9);
   });
 });
 
@@ -193,5 +235,17 @@ describe('Auto on synthetic activity databases', () => {
     const s = pooledScale([slow, fast]);
     expect(s.length).toBe(81);
     for (const v of s) expect(v).toBeGreaterThan(0);
+  });
+
+  it('weighs velocity 6× positions and accelerations in the shared metric (round 3; round 2 3×)', () => {
+    // Dividing a dimension by √w weighs its squared difference by w: the same difference in each database's
+    // own units costs 6× in a velocity dimension what it costs in a position or an acceleration one.
+    const s = pooledScale([slow]), w = pooledScale([slow], [1, 1, 1]);
+    for (let i = 0; i < 81; i++) {
+      const weight = (w[i] / s[i]) ** 2;
+      expect(weight).toBeCloseTo(i >= 27 && i < 54 ? 3 : 0.5, 5);
+    }
+    const ratio = ((w[30] / s[30]) ** 2) / ((w[3] / s[3]) ** 2);
+    expect(ratio).toBeCloseTo(6, 5);
   });
 });

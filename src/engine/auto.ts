@@ -33,13 +33,14 @@ export class AutoSolver implements PoseSolver {
   private shown = -1;
   /** −1: Auto chooses; else the activity the user chose, guarded (guard.ts). */
   private locked = -1;
-  readonly guard = new OutOfActivityGuard();
+  readonly guard: OutOfActivityGuard;
 
   constructor(activities: readonly AutoActivity[], opts: AutoOptions = {}) {
     if (activities.length === 0) throw new Error('Auto needs at least one activity database');
     this.activities = activities;
     this.sources = activities.map((a) => a.session.accentuator);
     this.detector = new ActivityDetector(activities.length, opts.scale ?? pooledScale(activities.map((a) => a.session.db)), opts.detector);
+    this.guard = new OutOfActivityGuard(activities.length);
     this.crossfade = new Crossfade(opts.crossfadeSeconds ?? DEFAULT_CROSSFADE_SECONDS);
     this.poses = activities.map(() => new Float32Array(POSE_FLOATS));
   }

@@ -10,15 +10,19 @@
 //   d_a   = log of the mean over the tracked hands of the NEAREST match's shared-metric distance in
 //           activity a, or log(missing) when a has no match within the engine's threshold (no match is
 //           evidence against a, but bounded: an unbounded one, as before, took a second to forget);
-//   S_a  ← S_a + (d_a − S_a)·α,  α = max(1 − e^(−dt/τ), dt/age)   a sliding (exponential) window of τ
-//           seconds that starts as the plain mean of the frames seen since the reset (age: their seconds),
-//           so the first frames of a short trial are not decided by the very first one;
-//   the chosen activity changes to b = argmin S only once S_b < S_chosen − margin has held for `hold`
-//           seconds (hysteresis in log distance, i.e. b's matches `margin` relatively nearer).
-// For `warmup` seconds of frames with matches after a reset the choice is the argmin itself.
-// Why the log: the per-frame distances have heavy tails (one far frame of the right activity outweighed
-// many near ones in the mean of raw distances); why the nearest match, not the mean over k: on the
-// device-input tuning side it named 89.8 % of the windows right against 84.9 % (docs/detection.md).
+//   V_a  ← dt·d_a + min(V_a, min_b V_b + switchCost), then V ← V − min V   the cost of the cheapest
+//           sequence of activities that ends in a at this frame, each frame costing its activity's log
+//           distance (× its seconds) and every change `switchCost` (an online Viterbi over the activities:
+//           a hidden Markov model whose per-frame cost is the log distance);
+//   the chosen activity is argmin V (kept on a tie). An activity that has been the best for a while leads
+//           by at most switchCost; another takes over once its frames have been nearer by that much in
+//           sum — a lead of 0.69 (matches half as far) in 0.15 s, one of 0.1 (10 % nearer) in 1 s — so a
+//           clear change switches quickly and a few near frames of the wrong activity do not.
+// After a reset every V is 0: the first frames decide by their sum, the plain mean.
+// Round 2 (docs/detection.md) kept an exponential window (τ 0.2 s) of d with a margin of 0.05 held for
+// 0.25 s; with the feature weights below, on the strict device-input tuning side, the sequence cost named
+// 86.7 % of the windows right against 83.8 % for that window, and switched faster (docs/detection.md,
+// "Round 3").
 import type { MotionDatabase } from './dbtypes.ts';
 import { referenceHeight } from './retarget.ts';
 import { FEATURE_DIMS } from './features.ts';
@@ -29,27 +33,24 @@ export interface DetectionSource {
 }
 
 export interface DetectorParams {
-  /** Time constant of the sliding window (s). */
-  tau: number;
-  /** The challenger's score (log distance) must be this much below the chosen activity's… */
-  margin: number;
-  /** …for this long (s). */
-  hold: number;
-  /** For this long after a reset (s) the choice follows the argmin freely: the first scores are one frame's. */
-  warmup: number;
+  /** The cost of changing activity (log distance × seconds): the summed lead another activity needs to take over. */
+  switchCost: number;
   /** The distance (shared-metric units) an activity without any match this frame counts as. */
   missing: number;
 }
 
 /** Chosen on the device-input tuning split (docs/detection.md, "Tuning"; docs/results/tuning.jsonl). */
-export const DEFAULT_DETECTOR: DetectorParams = { tau: 0.2, margin: 0.05, hold: 0.25, warmup: 0.5, missing: 15 };
+export const DEFAULT_DETECTOR: DetectorParams = { switchCost: 0.1, missing: 15 };
 
 /**
  * Weights of the shared metric's three feature groups (positions, velocities, accelerations: 27 floats
- * each, features.ts): velocity counts 3×. Chosen on the device-input tuning side (docs/detection.md): how
- * fast the hands move tells a punch from an arm swing better than where they are.
+ * each, features.ts): velocity counts 6× the positions and accelerations. How fast the hands move tells a
+ * punch from an arm swing better than where they are, and where they are is much of what tells one
+ * subject from another (on the strict tuning side, where boxing and climbing are matched across subjects,
+ * 1/3/1 of round 2 named 83.1 % of the windows, ½/3/½ 86.7 %). The scale is not free: the distance an
+ * activity without a match counts (`missing`) is absolute, and ½/3/½ (not 1/6/1) is the one tuned with it.
  */
-export const DETECT_GROUP_WEIGHTS: readonly [number, number, number] = [1, 3, 1];
+export const DETECT_GROUP_WEIGHTS: readonly [number, number, number] = [0.5, 3, 0.5];
 
 /**
  * The shared per-dimension scale: each database's normalisation scale in body heights (÷ its reference
@@ -72,20 +73,19 @@ export function pooledScale(dbs: readonly MotionDatabase[], weights: readonly nu
 }
 
 // Slots of ActivityDetector.f.
-const F_HOLD = 0, F_LAST_T = 1, F_AGE = 2, F_SLOTS = 3;
+const F_LAST_T = 0, F_FRAMES = 1, F_SLOTS = 2;
 
 export class ActivityDetector {
   readonly count: number;
   params: DetectorParams;
-  /** The sliding-window score per activity (mean log distance; lower is nearer). */
+  /** Per activity, the cost of the cheapest activity sequence ending in it, less the cheapest's (V above; 0: the best). */
   readonly score: Float64Array;
-  /** This frame's log distance per activity. */
+  /** The last frame with evidence's log distance per activity (d_a above; log(missing) for no match). */
   readonly distance: Float64Array;
   private readonly scale: Float32Array;
   private readonly hands = new Float64Array(2);
   private readonly f = new Float64Array(F_SLOTS);
   private chosenIndex = -1;
-  private challenger = -1;
 
   constructor(count: number, scale: Float32Array, params: Partial<DetectorParams> = {}) {
     this.count = count;
@@ -96,23 +96,19 @@ export class ActivityDetector {
     this.reset();
   }
 
+  /**
+   * Frames with evidence (some match somewhere) since the reset: `distance` is this frame's when it grew
+   * in this frame's update (the out-of-activity guard reads it, guard.ts).
+   */
+  get frames(): number { return this.f[F_FRAMES]; }
+
   /** The chosen activity's index, −1 before the first frame with matches. */
   get chosen(): number { return this.chosenIndex; }
 
-  /**
-   * How far activity i's score is behind the best other activity's (log distance; > 0: another activity's
-   * matches are nearer). NaN before the first frame with matches, −Infinity with a single activity.
-   */
-  deficit(i: number): number {
-    let other = Infinity;
-    for (let a = 0; a < this.count; a++) if (a !== i && this.score[a] < other) other = this.score[a];
-    return this.score[i] - other;
-  }
-
   reset(): void {
-    this.chosenIndex = -1; this.challenger = -1;
-    this.score.fill(NaN);
-    this.f[F_HOLD] = 0; this.f[F_LAST_T] = NaN; this.f[F_AGE] = 0;
+    this.chosenIndex = -1;
+    this.score.fill(0);
+    this.f[F_LAST_T] = NaN; this.f[F_FRAMES] = 0;
   }
 
   /** Reads this frame's matches of every source (in the detector's order) and updates the choice; the frame's time is clock[at]. */
@@ -135,21 +131,21 @@ export class ActivityDetector {
       this.distance[i] = d === d ? Math.log(Math.max(d, 1e-4)) : missing;
     }
     if (!any) return; // nothing tracked or nothing matched anywhere: keep the choice and the scores
-    f[F_AGE] += dt;
-    const a = Math.max(1 - Math.exp(-dt / Math.max(P.tau, 1e-3)), dt / f[F_AGE]);
+    f[F_FRAMES]++;
+    const switchCost = P.switchCost >= 0 ? P.switchCost : DEFAULT_DETECTOR.switchCost;
+    const score = this.score;
+    let best = Infinity;
+    for (let i = 0; i < this.count; i++) if (score[i] < best) best = score[i];
+    const via = best + switchCost;
+    let low = Infinity;
     for (let i = 0; i < this.count; i++) {
-      const s = this.score[i], d = this.distance[i];
-      this.score[i] = s === s ? s + (d - s) * a : d;
+      const v = dt * this.distance[i] + (score[i] < via ? score[i] : via);
+      score[i] = v;
+      if (v < low) low = v;
     }
-    let best = 0;
-    for (let i = 1; i < this.count; i++) if (this.score[i] < this.score[best]) best = i;
-    if (this.chosenIndex < 0 || f[F_AGE] < P.warmup) { this.chosenIndex = best; return; }
-    if (best !== this.chosenIndex && this.score[best] < this.score[this.chosenIndex] - P.margin) {
-      if (best !== this.challenger) { this.challenger = best; f[F_HOLD] = 0; }
-      f[F_HOLD] += dt;
-      if (f[F_HOLD] >= P.hold) { this.chosenIndex = best; this.challenger = -1; f[F_HOLD] = 0; }
-    } else {
-      this.challenger = -1; f[F_HOLD] = 0;
-    }
+    let arg = 0;
+    for (let i = 0; i < this.count; i++) { score[i] -= low; if (score[i] < score[arg]) arg = i; }
+    // Kept on a tie (a 0 shared with another activity): only a strictly cheaper sequence changes the choice.
+    if (this.chosenIndex < 0 || score[this.chosenIndex] > 0) this.chosenIndex = arg;
   }
 }
