@@ -1,6 +1,9 @@
 // Prototype: records, per frame of every held-out replay of eval/detect.ts (device input), each activity
 // engine's match statistics, so detector variants can be compared offline on the tuning side.
-//   npm run build:node && node eval/experiments/detect-traces.mjs OUT.json [truth]
+//   npm run build:node && node eval/experiments/detect-traces.mjs OUT.json [tune|holdout|all] [truth]
+// The split side follows eval/detect.ts (splitSide): on 'tune' only tune frames are replayed and no database
+// searches an untuned window (a tune half of a one-trial-per-subject activity against the other subject's
+// tune windows); 'all' (the default) replays everything, each replay tagged with the side it belongs to.
 // Writes OUT.json (per frame, database and hand: the k matches' mean and nearest shared-metric distance, and
 // the search's own), OUT.groups.f32 (per match: the squared shared distance of each feature group) and
 // OUT.coher.f32 (per hand: whether the matches continue the last frame's); eval/experiments/detect-sim.py
@@ -10,7 +13,7 @@ import { loadDatabases, extrasLoader, ROOT } from '../../.build/eval/cli.js';
 import { createEngine } from '../../.build/src/engine/session.js';
 import { AutoSolver } from '../../.build/src/engine/auto.js';
 import { crossTrialFolds } from '../../.build/eval/folds.js';
-import { segmentFilterFor } from '../../.build/eval/split.js';
+import { splitSide } from '../../.build/eval/split.js';
 import { DEFAULT_DEVICE, deviceRecording } from '../../.build/eval/device.js';
 import { recordSegment } from '../../.build/eval/replay.js';
 import { userBody } from '../../.build/eval/runner.js';
@@ -18,13 +21,18 @@ import { INPUT_FLOATS } from '../../.build/src/engine/types.js';
 import { POSE_FLOATS } from '../../.build/src/engine/skeleton.js';
 import { join } from 'node:path';
 
-const out = process.argv[2], truthInput = process.argv[3] === 'truth';
+const out = process.argv[2], split = ['tune', 'holdout', 'all'].includes(process.argv[3]) ? process.argv[3] : 'all';
+const truthInput = process.argv.includes('truth');
 const dbs = loadDatabases({ dbs: [], motiondb: join(ROOT, 'public', 'motiondb') });
 const extras = extrasLoader();
 const record = truthInput ? (d, seg) => ({ rec: recordSegment(d.db, seg) }) : (d, seg) => { const r = deviceRecording(d.db, extras(d), seg, DEFAULT_DEVICE); return { rec: r, body: r.calibration.body }; };
 const sessions = dbs.map((d) => createEngine(d.db, {}));
 const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })));
-const tune = segmentFilterFor('tune');
+const tuneSide = splitSide('tune');
+const tune = (d, _fold, seg) => tuneSide.segments(d.db, d.activity, [seg]).length > 0;
+const sideOf = splitSide(split);
+const base = dbs.map((d) => sideOf.searchable(d.db, d.activity, null));
+base.forEach((m, i) => { if (m) sessions[i].keepWindows(m); });
 const n = dbs.length, S = 8; // per db: per hand [sharedMean, sharedMin, ownMean, ownMin]
 const K = 20, G = 3; // groups: positions, velocities, accelerations (27 dims each)
 const groupRows = [], coherRows = [];
@@ -83,9 +91,11 @@ const replays = [];
 const pose = new Float32Array(POSE_FLOATS);
 dbs.forEach((d, i) => {
   for (const fold of crossTrialFolds(d.db)) {
-    sessions[i].keepWindows(fold.keep);
-    const segs = fold.segments;
-    const side = segs.some((s) => tune(d, fold, s)) ? 'tune' : 'holdout';
+    const segs = sideOf.segments(d.db, d.activity, fold.segments);
+    const mask = sideOf.foldSearchable(d.db, d.activity, fold);
+    if (segs.length === 0 || (mask && !mask.some((k) => k))) continue;
+    sessions[i].keepWindows(mask);
+    const side = split !== 'all' ? split : segs.some((s) => tune(d, fold, s)) ? 'tune' : 'holdout';
     const recs = segs.map((s) => record(d, s));
     auto.setBody(recs[0].body ?? userBody(d.db, fold.subject));
     const frames = [];
@@ -106,7 +116,7 @@ dbs.forEach((d, i) => {
       }
       frames.push('reset');
     }
-    sessions[i].keepWindows(null);
+    sessions[i].keepWindows(base[i]);
     replays.push({ activity: i, name: `${d.name} ${fold.name}`, side, frames });
     console.log(`${d.name} ${fold.name} ${side} ${frames.length}`);
   }
