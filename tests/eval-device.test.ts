@@ -173,6 +173,13 @@ describe('the arm re-solve keeps standing feet on the floor', () => {
     now[IN_HEAD_POS + 1] = pose[3 * J.head + 1] + 0.01; // up: followed exactly
     arms.apply(pose, now, out, f[IN_TIME]);
     expect(out[3 * J.head + 1]).toBeCloseTo(now[IN_HEAD_POS + 1], 6);
+    // As the engine leaves it: its floor contact puts the lowest foot at 0 in double precision, and the Float32
+    // pose rounds that to a hair below. Still standing: the head's descent does not push the feet down.
+    const k = [J.leftFoot, J.leftToes, J.rightFoot, J.rightToes].reduce((a, j) => (pose[3 * j + 1] < pose[3 * a + 1] ? j : a));
+    pose[3 * k + 1] = -1e-9;
+    now[IN_HEAD_POS + 1] = pose[3 * J.head + 1] - 0.02;
+    arms.apply(pose, now, out, f[IN_TIME]);
+    for (const j of [J.leftFoot, J.leftToes, J.rightFoot, J.rightToes]) expect(out[3 * j + 1]).toBeGreaterThanOrEqual(Math.min(0, pose[3 * j + 1]) - 1e-6);
   });
 });
 

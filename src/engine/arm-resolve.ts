@@ -34,6 +34,9 @@ const LEGS = [
 /** Seconds over which a locked foot's hold (not following the head) fades in, and out after its release. */
 export const HOLD_SECONDS = 0.1;
 
+/** A pose whose lowest foot point is at most this far below y = 0 (m) stands on the floor. */
+export const STANDING_TOLERANCE = 1e-3;
+
 /** Largest accentuation offset carried from the Worker's wrist to the current controller (m). */
 export const MAX_HAND_OFFSET = 0.04;
 const RING = 12;
@@ -96,7 +99,10 @@ export class ArmResolver {
     let sy = current[IN_HEAD_POS + 1] - py;
     let low = Infinity;
     for (const j of FEET) low = Math.min(low, pose[3 * j + 1]);
-    if (low >= 0 && low + sy < 0) sy = -low;
+    // "On the floor" within STANDING_TOLERANCE: the engine's floor contact leaves its lowest foot at 0 in double
+    // precision, which the Float32 pose rounds to a hair below (−1e-9). A strict `low >= 0` missed those poses,
+    // and the head's descent then pushed their feet into the floor (1,162 of 15,659 shown frames on the tuning side).
+    if (low >= -STANDING_TOLERANCE && low + sy < Math.min(low, 0)) sy = Math.min(low, 0) - low;
     if (Number.isFinite(sx + sy + sz)) {
       for (let i = 0; i < POSE_FLOATS; i += 3) { out[i] += sx; out[i + 1] += sy; out[i + 2] += sz; }
     }
