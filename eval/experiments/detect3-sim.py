@@ -2,7 +2,11 @@
 over the traces of eval/experiments/detect-traces.mjs (docs/detection.md, "Round 3").
 
   npm run build:node && node eval/experiments/detect-traces.mjs /tmp/tune.json tune    # strict tuning side, ~15 s
-  node scripts/python.mjs eval/experiments/detect3-sim.py /tmp/tune.json
+  node scripts/python.mjs eval/experiments/detect3-sim.py /tmp/tune.json [REC]
+
+REC: the DETECT_GROUP_WEIGHTS the traces were recorded with, e.g. 1,3,1 (default 0.5,3,0.5, src/engine/detect.ts
+since round 3; round 3's grids were run on traces recorded with round 2's 1,3,1). The grids below are in
+absolute weights.
 
 Mirrors src/engine/detect.ts (online Viterbi over the activities, switch cost K) and src/engine/guard.ts (a
 growing-then-sliding window of the per-frame log distances, lead > margin, glide 0.25 s) with dt = 1/90. The
@@ -15,6 +19,7 @@ import sys, itertools, runpy
 import numpy as np
 
 trace = sys.argv[1]
+REC = np.array([float(x) for x in (sys.argv[2] if len(sys.argv) > 2 else '0.5,3,0.5').split(',')])
 sys.argv = ['detect-sim.py', trace, 'all']
 g = runpy.run_path(__file__.replace('detect3-sim.py', 'detect-sim.py'), run_name='lib')
 reps, n, S, gmap = g['reps'], g['n'], g['S'], g['gmap']
@@ -22,8 +27,8 @@ DT = 1 / 90
 
 
 def cost(w=(1, 1, 1), meanlog=False):
-    """Per frame and activity: log of the nearest match's distance with the groups weighted w; hands by mean (or mean of logs)."""
-    w = np.asarray(w, dtype=np.float32)
+    """Per frame and activity: log of the nearest match's distance with the groups weighted w (absolute); hands by mean (or mean of logs)."""
+    w = np.asarray(np.asarray(w) / REC, dtype=np.float32)
     def f(seg):
         D = np.sqrt(np.einsum('tnhkg,g->tnhk', gmap[id(seg)], w))
         with np.errstate(all='ignore'):
@@ -97,9 +102,9 @@ def guard(c, tau, margin, glide=0.25):
 
 
 if __name__ == '__main__':
-    for w, ml, K in itertools.product([(1, 1, 1), (0.5, 1, 1), (0.5, 1, 0.5), (0.5, 1.5, 0.5), (0.4, 1, 0.4), (0.67, 1, 0.67)], [False, True], [0.08, 0.1, 0.12]):
+    for w, ml, K in itertools.product([(1, 3, 1), (0.5, 3, 1), (0.5, 3, 0.5), (0.5, 4.5, 0.5), (0.4, 3, 0.4), (0.67, 3, 0.67)], [False, True], [0.08, 0.1, 0.12]):
         acc, ok, nt, mean, worst = detection(cost(w, ml), K)
-        print(f'weights {w} (× 1/3/1) mean-of-logs {ml} K {K}: {100 * acc:.1f} % of windows, {ok}/{nt} trials, switch {mean:.2f} / {worst:.2f} s', flush=True)
+        print(f'weights {w} mean-of-logs {ml} K {K}: {100 * acc:.1f} % of windows, {ok}/{nt} trials, switch {mean:.2f} / {worst:.2f} s', flush=True)
     for tau, margin in itertools.product([0.2, 0.5, 1.0, 1.5, 2.0], [0.05, 0.1, 0.15, 0.2]):
-        i, o = guard(cost((0.5, 1, 0.5)), tau, margin)
+        i, o = guard(cost((0.5, 3, 0.5)), tau, margin)
         print(f'guard window {tau} s margin {margin}: in-activity {100 * i:.1f} %, out-of-activity {100 * o:.1f} %', flush=True)
