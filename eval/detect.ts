@@ -39,6 +39,11 @@ export interface DetectionTrial {
   /** Share of the trial's windows detected correctly. */
   share: number;
   windows: number;
+  /**
+   * What Auto showed, frame by frame, run-length encoded: [index into `activities` (−1 before its first
+   * choice), frames]; the trial's segments in order (each replayed from a reset). Drawn by detection-figure.ts.
+   */
+  runs: Array<[number, number]>;
 }
 
 /**
@@ -140,20 +145,24 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
 
   for (const r of replays) {
     const counts = new Array<number>(n).fill(0);
+    const runs: Array<[number, number]> = [];
     withKeep(r.keep, () => {
       auto.setBody(r.body);
       for (const rec of r.recs) {
         auto.reset();
         for (let t = 0; t < rec.frames; t++) {
           auto.solve(rec.input.subarray(t * INPUT_FLOATS, (t + 1) * INPUT_FLOATS), pose);
-          if (auto.detector.chosen >= 0) counts[auto.detector.chosen]++;
+          const c = auto.detector.chosen;
+          if (c >= 0) counts[c]++;
+          const last = runs[runs.length - 1];
+          if (last && last[0] === c && t > 0) last[1]++; else runs.push([c, 1]);
         }
       }
     });
     const total = counts.reduce((a, b) => a + b, 0);
     counts.forEach((c, j) => { confusion[r.activity][j] += c; });
     const detected = counts.indexOf(Math.max(...counts));
-    trials.push({ name: r.name, truth: names[r.activity], detected: names[detected], share: total > 0 ? counts[r.activity] / total : 0, windows: total });
+    trials.push({ name: r.name, truth: names[r.activity], detected: names[detected], share: total > 0 ? counts[r.activity] / total : 0, windows: total, runs });
     opts.log?.(`detect: ${r.name} (${names[r.activity]}): ${names[detected]}, ${(100 * (total > 0 ? counts[r.activity] / total : 0)).toFixed(1)} % of ${total} windows`);
   }
 

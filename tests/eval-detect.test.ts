@@ -4,6 +4,7 @@
 import { describe, expect, it } from 'vitest';
 import { runDetection, continuing } from '../eval/detect.ts';
 import { runFallback } from '../eval/fallback.ts';
+import { detectionTimelineSvg } from '../eval/detection-figure.ts';
 import { recordSegment } from '../eval/replay.ts';
 import { IN_HEAD_POS, IN_TIME, INPUT_FLOATS } from '../src/engine/types.ts';
 import { syntheticMotionDb, type SyntheticTrial } from './fixtures/eval/synthetic-db.ts';
@@ -26,6 +27,20 @@ describe('eval --detect on synthetic activities', () => {
     expect(r.switches.map((s) => `${s.from}>${s.to}`)).toEqual(['slow>fast', 'fast>slow']);
     for (const s of r.switches) { expect(s.seconds).not.toBeNull(); expect(s.seconds!).toBeLessThan(1.5); }
     expect(r.switchSeconds).toBeGreaterThan(0);
+    // The per-frame record behind the timeline figure agrees with the counts.
+    for (const t of r.trials) {
+      const frames = t.runs.reduce((n, [, f]) => n + f, 0);
+      const chosen = t.runs.filter(([a]) => a >= 0).reduce((n, [, f]) => n + f, 0);
+      const right = t.runs.filter(([a]) => a === r.activities.indexOf(t.truth)).reduce((n, [, f]) => n + f, 0);
+      expect(frames).toBe(240); // every replayed frame, one trial's clip
+      expect(chosen).toBe(t.windows);
+      expect(right / t.windows).toBeCloseTo(t.share, 12);
+      for (let k = 1; k < t.runs.length; k++) expect(t.runs[k][0]).not.toBe(t.runs[k - 1][0]); // one segment: runs alternate
+    }
+    const svg = detectionTimelineSvg(r, 90, 'test');
+    expect(svg.match(/<rect [^>]*height="14"/g)!.length).toBe(r.trials.reduce((n, t) => n + t.runs.length, 0));
+    for (const t of r.trials) expect(svg).toContain(t.name);
+    expect(svg.startsWith('<svg') && svg.trim().endsWith('</svg>')).toBe(true);
   });
 
   it('continues the second trial where the first ended, in place and in time', () => {
