@@ -8,7 +8,7 @@ import { createEngine } from '../src/engine/session.ts';
 import { clipInputFrame, clipWorldPose } from '../src/engine/replay.ts';
 import { IkSolver, wristsFromArmSpan } from '../src/engine/ik/index.ts';
 import { J, JOINT_COUNT, PARENTS, POSE_FLOATS } from '../src/engine/skeleton.ts';
-import { relativeBoneLengths } from '../src/engine/retarget.ts';
+import { dbConventionHeight, HEAD_JOINT_BELOW_HEIGHT, relativeBoneLengths, standingHeadRatio } from '../src/engine/retarget.ts';
 import {
   IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS,
 } from '../src/engine/types.ts';
@@ -66,6 +66,40 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(n).toBeGreaterThan(100);
     expect(sum / n).toBeLessThan(0.002);
     expect(worst).toBeLessThan(0.01);
+  });
+
+  it('with head-to-head scaling, a user of the app\'s height convention is searched and scaled as the database subject', () => {
+    // The app's height is eyes + 0.10 m, about 5 % above a CMU subject's META height: headScale maps it to the
+    // database's convention (dbConventionHeight). The head-height feature and the matched poses' scale must use
+    // that height too: on the raw app height the user's head looked 5 % low, so the search preferred crouched
+    // windows (boxing cross-subject, docs/evaluation.md), and the poses came out 5 % large.
+    const db = load('boxing');
+    const engine = createEngine(db, { params: { kLeft: 1, kRight: 1, footLock: false } });
+    const clip = 0;
+    const c = db.meta.clips[clip];
+    const keep = new Uint8Array(db.windows);
+    for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === c.subject ? 1 : 0;
+    engine.keepWindows(keep);
+    const own = db.meta.clips.flatMap((x, i) => (x.subject === c.subject ? [i] : []));
+    const meta = db.meta.subjects[c.subject].height;
+    // The app's height whose database-convention height is exactly the subject's META height.
+    const appHeight = standingHeadRatio(db, own) * meta + HEAD_JOINT_BELOW_HEIGHT;
+    expect(dbConventionHeight(appHeight, standingHeadRatio(db, own))).toBeCloseTo(meta, 9);
+    expect(appHeight / meta).toBeGreaterThan(1.04);
+    engine.setBody({ height: appHeight, armSpan: 0 });
+    const ends = new Set<number>();
+    for (let w = 0; w < db.windows; w++) if (db.windowClip[w] === clip && db.windowAug[w] === 1) ends.add(db.windowFrame[w]);
+    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), truth = new Float32Array(POSE_FLOATS);
+    let sum = 0, n = 0;
+    for (let f = 0; f < c.frames; f++) {
+      clipInputFrame(db, clip, f, input);
+      engine.solve(input, out);
+      if (!ends.has(f)) continue;
+      clipWorldPose(db, clip, f, truth);
+      sum += meanJointError(out, truth); n++;
+    }
+    expect(n).toBeGreaterThan(100);
+    expect(sum / n).toBeLessThan(0.003);
   });
 
   it('strength 0 is the IK avatar exactly, and strength moves the pose continuously towards CoolMoves', () => {

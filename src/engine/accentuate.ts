@@ -135,7 +135,13 @@ const MAX_K = 64;
 const F_DT = 0, F_LAST_TIME = 1, F_FALLBACK = 2, F_MIX = 3, F_T0 = 4, F_HEAD_Y = 5, F_TO_DB = 6;
 /** How far each arm has gone over to the IK solver's arm because its hand found no window (0…1). */
 const F_ARM_IK = 7; // left, right at F_ARM_IK + 1
-const F_SPEED = 9, F_SLOTS = 10;
+const F_SPEED = 9;
+/**
+ * The user's height in the database's convention (dbConventionHeight with headScale, else the calibrated height):
+ * every comparison of the user's size with the database's subjects uses it — the bones, the query's scale, the
+ * head-height feature, the matched poses' scale — so a user is not scaled one way and searched another.
+ */
+const F_USER_H = 10, F_SLOTS = 11;
 /** Source frames each side of a window's last frame over which its clip's travel speed is averaged (≈ 0.5 s). */
 const SPEED_SPAN = 45;
 const HAND_POS = 27; // 9 samples × xyz
@@ -340,6 +346,7 @@ export class Accentuator implements PoseSolver {
     const h = this.params.headScale ? dbConventionHeight(this.body.height, this.headRatio) : this.body.height;
     userBoneLengths(this.relLengths, this.body, this.lengths, h);
     this.f[F_TO_DB] = this.refHeight / h;
+    this.f[F_USER_H] = h;
   }
 
   /** The backend searched once any deferred build is done. */
@@ -498,7 +505,7 @@ export class Accentuator implements PoseSolver {
       const raw = this.raw;
       for (let i = 0; i < 81; i++) raw[i] = win.raw[i] * toDb;
       normaliseFeature(raw, hand.offset, hand.scale, this.norm);
-      this.norm[81] = this.params.heightWeight * this.f[F_HEAD_Y] / this.body.height;
+      this.norm[81] = this.params.heightWeight * this.f[F_HEAD_Y] / this.f[F_USER_H];
       const index = h === 0 ? this.indexL : this.indexR;
       const n = index.query(this.norm, h === 0 ? P.kLeft : P.kRight, this.thresholdArg[0] as number, this.rows[h], this.dist[h]);
       this.matches[h] = n;
@@ -522,7 +529,7 @@ export class Accentuator implements PoseSolver {
       inverseDistanceWeights(this.dist[h], n, this.weights[h]);
       for (let m = 0; m < n; m++) {
         const w = this.rows[h][m];
-        speed += this.weights[h][m] * this.windowSpeed[w] * this.body.height / this.subjectHeight[this.db.windowSubject[w]];
+        speed += this.weights[h][m] * this.windowSpeed[w] * this.f[F_USER_H] / this.subjectHeight[this.db.windowSubject[w]];
       }
       for (let m = 0; m < n; m++) {
         const w = this.rows[h][m];
@@ -539,7 +546,7 @@ export class Accentuator implements PoseSolver {
           rot[0] += userYaw - this.windowYaw[w];
         }
         // Each subject's pose is scaled to the user's height by that subject's own height.
-        rot[1] = this.body.height / this.subjectHeight[this.db.windowSubject[w]];
+        rot[1] = this.f[F_USER_H] / this.subjectHeight[this.db.windowSubject[w]];
         const row = windowPoseRow(this.db, w);
         rotateYaw(this.db.poses, row * POSE_FLOATS, this.candidates[h], m * POSE_FLOATS, JOINT_COUNT, rot, 0);
         if (P.smooth && P.smoothPredict) {
