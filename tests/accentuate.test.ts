@@ -14,6 +14,7 @@ import {
 } from '../src/engine/types.ts';
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import { rng } from './helpers/rng.ts';
+import { pooledScale } from '../src/engine/detect.ts';
 
 const dbDir = join(__dirname, '..', 'public', 'motiondb');
 function load(name: string): MotionDatabase {
@@ -90,16 +91,22 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     const ends = new Set<number>();
     for (let w = 0; w < db.windows; w++) if (db.windowClip[w] === clip && db.windowAug[w] === 1) ends.add(db.windowFrame[w]);
     const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), truth = new Float32Array(POSE_FLOATS);
-    let sum = 0, n = 0;
+    // Auto's match distance (detect.ts) compares the user's features with the database's at the same heights
+    // (0.04 on these frames; 0.65 on the raw app height).
+    const unit = pooledScale([db]), near = new Float64Array(2);
+    let sum = 0, n = 0, nearSum = 0;
     for (let f = 0; f < c.frames; f++) {
       clipInputFrame(db, clip, f, input);
       engine.solve(input, out);
       if (!ends.has(f)) continue;
       clipWorldPose(db, clip, f, truth);
       sum += meanJointError(out, truth); n++;
+      engine.accentuator.matchDistanceIn(unit, near, 0);
+      nearSum += near[0] + near[1];
     }
     expect(n).toBeGreaterThan(100);
     expect(sum / n).toBeLessThan(0.003);
+    expect(nearSum / (2 * n)).toBeLessThan(0.1);
   });
 
   it('strength 0 is the IK avatar exactly, and strength moves the pose continuously towards CoolMoves', () => {

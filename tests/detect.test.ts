@@ -213,8 +213,9 @@ describe('Auto on synthetic activity databases', () => {
     // The user replays a clip the database holds; its windows start every strideFrames frames, and on those
     // frames one of the k matches is the frame itself. The mean over the k matches (the detector before)
     // is far from 0 there: 19 of 20 matches are other frames.
-    const e = createEngine(slow, { params: { threshold: Infinity } });
-    // The database's own subject's height: the user's features are then at the database's scale exactly.
+    // The database's own subject's height in its own convention (no head-to-head scaling, which is for the app's
+    // eyes + 0.10 m height): the user's features are then at the database's scale exactly.
+    const e = createEngine(slow, { params: { threshold: Infinity, headScale: false } });
     e.setBody({ height: referenceHeight(slow), armSpan: 0 });
     const input = new Float64Array(INPUT_FLOATS), pose = new Float32Array(POSE_FLOATS), out = new Float64Array(2);
     const scale = pooledScale([slow, fast]);

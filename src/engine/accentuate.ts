@@ -358,13 +358,13 @@ export class Accentuator implements PoseSolver {
   /**
    * For activity detection (detect.ts): per hand, the smallest distance over this frame's k matches between
    * the live window and the windows matched, both raw features in body heights (the database's by its
-   * reference height, the user's by theirs), divided per dimension by `scale` (81 floats, shared by every
+   * reference height, the user's by their height in the database's convention, F_USER_H), divided per dimension by `scale` (81 floats, shared by every
    * database compared; a non-finite entry leaves that dimension out). out[at + h] is NaN for a hand without
    * matches. Same cost as a second look at the k matches; allocation-free.
    */
   matchDistanceIn(scale: Float32Array, out: Float64Array, at: number): void {
     const live = this.featuriser.output;
-    const invUser = 1 / this.body.height, invDb = 1 / this.refHeight;
+    const invUser = 1 / this.f[F_USER_H], invDb = 1 / this.refHeight;
     for (let h = 0; h < 2; h++) {
       const n = this.matches[h];
       out[at + h] = Number.NaN;
