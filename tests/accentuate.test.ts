@@ -35,6 +35,33 @@ function maxDistFromHead(p: Float32Array): number {
   return m;
 }
 
+type Engine = ReturnType<typeof createEngine>;
+/** Only `clip`'s subject searchable (boxing has two boxers): the bones are then the subject's own proportions. */
+function keepOwnSubject(engine: Engine, db: MotionDatabase, clip: number): void {
+  const keep = new Uint8Array(db.windows);
+  for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === db.meta.clips[clip].subject ? 1 : 0;
+  expect(keep.includes(0)).toBe(true);
+  engine.keepWindows(keep);
+}
+/**
+ * Replays a clip through the engine and calls `onEnd(error)` on every frame that ends one of the clip's own
+ * windows at the captured speed (the mean joint error against the captured pose); returns how many.
+ */
+function replayOwnWindowEnds(engine: Engine, db: MotionDatabase, clip: number, onEnd: (error: number) => void): number {
+  const ends = new Set<number>();
+  for (let w = 0; w < db.windows; w++) if (db.windowClip[w] === clip && db.windowAug[w] === 1) ends.add(db.windowFrame[w]);
+  const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), truth = new Float32Array(POSE_FLOATS);
+  let n = 0;
+  for (let f = 0; f < db.meta.clips[clip].frames; f++) {
+    clipInputFrame(db, clip, f, input);
+    engine.solve(input, out);
+    if (!ends.has(f)) continue;
+    clipWorldPose(db, clip, f, truth);
+    onEnd(meanJointError(out, truth)); n++;
+  }
+  return n;
+}
+
 describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () => {
   it('a trial fed back with k = 1 and its own windows in the database reproduces its poses within 1 cm', () => {
     const db = load('boxing');
@@ -44,26 +71,11 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     const engine = createEngine(db, { params: { kLeft: 1, kRight: 1, footLock: false, headScale: false } });
     const clip = 0;
     const c = db.meta.clips[clip];
-    // Only this clip's subject searchable (boxing has two boxers): the bones are then the subject's own
-    // proportions, not the mean of both, so its own windows reproduce its own poses.
-    const keep = new Uint8Array(db.windows);
-    for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === c.subject ? 1 : 0;
-    expect(keep.includes(0)).toBe(true);
-    engine.keepWindows(keep);
+    // Only this clip's subject searchable, so its own windows reproduce its own poses.
+    keepOwnSubject(engine, db, clip);
     engine.setBody({ height: db.meta.subjects[c.subject].height, armSpan: 0 });
-    // The frames that end one of this clip's own windows (at the captured speed).
-    const ends = new Set<number>();
-    for (let w = 0; w < db.windows; w++) if (db.windowClip[w] === clip && db.windowAug[w] === 1) ends.add(db.windowFrame[w]);
-    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), truth = new Float32Array(POSE_FLOATS);
-    let worst = 0, sum = 0, n = 0;
-    for (let f = 0; f < c.frames; f++) {
-      clipInputFrame(db, clip, f, input);
-      engine.solve(input, out);
-      if (!ends.has(f)) continue;
-      clipWorldPose(db, clip, f, truth);
-      const e = meanJointError(out, truth);
-      worst = Math.max(worst, e); sum += e; n++;
-    }
+    let worst = 0, sum = 0;
+    const n = replayOwnWindowEnds(engine, db, clip, (e) => { worst = Math.max(worst, e); sum += e; });
     expect(n).toBeGreaterThan(100);
     expect(sum / n).toBeLessThan(0.002);
     expect(worst).toBeLessThan(0.01);
@@ -78,9 +90,7 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     const engine = createEngine(db, { params: { kLeft: 1, kRight: 1, footLock: false } });
     const clip = 0;
     const c = db.meta.clips[clip];
-    const keep = new Uint8Array(db.windows);
-    for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === c.subject ? 1 : 0;
-    engine.keepWindows(keep);
+    keepOwnSubject(engine, db, clip);
     const own = db.meta.clips.flatMap((x, i) => (x.subject === c.subject ? [i] : []));
     const meta = db.meta.subjects[c.subject].height;
     // The app's height whose database-convention height is exactly the subject's META height.
@@ -88,22 +98,15 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(dbConventionHeight(appHeight, standingHeadRatio(db, own))).toBeCloseTo(meta, 9);
     expect(appHeight / meta).toBeGreaterThan(1.04);
     engine.setBody({ height: appHeight, armSpan: 0 });
-    const ends = new Set<number>();
-    for (let w = 0; w < db.windows; w++) if (db.windowClip[w] === clip && db.windowAug[w] === 1) ends.add(db.windowFrame[w]);
-    const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS), truth = new Float32Array(POSE_FLOATS);
     // Auto's match distance (detect.ts) compares the user's features with the database's at the same heights
     // (0.04 on these frames; 0.65 on the raw app height).
-    const unit = pooledScale([db]), near = new Float64Array(2);
-    let sum = 0, n = 0, nearSum = 0;
-    for (let f = 0; f < c.frames; f++) {
-      clipInputFrame(db, clip, f, input);
-      engine.solve(input, out);
-      if (!ends.has(f)) continue;
-      clipWorldPose(db, clip, f, truth);
-      sum += meanJointError(out, truth); n++;
-      engine.accentuator.matchDistanceIn(unit, near, 0);
+    const scale = pooledScale([db]), near = new Float64Array(2);
+    let sum = 0, nearSum = 0;
+    const n = replayOwnWindowEnds(engine, db, clip, (e) => {
+      sum += e;
+      engine.accentuator.matchDistanceIn(scale, near, 0);
       nearSum += near[0] + near[1];
-    }
+    });
     expect(n).toBeGreaterThan(100);
     expect(sum / n).toBeLessThan(0.003);
     expect(nearSum / (2 * n)).toBeLessThan(0.1);
