@@ -60,12 +60,13 @@ function devicePoses(db: MotionDatabase, clip: number, frames: number, shift: Ve
  * page's performance.now() (the time IWER stamps each XR frame with, and so the input's time) advances by
  * 1/90 s per frame, whatever the machine's real frame rate. A loaded software renderer drawing 9 frames a second
  * in real time would otherwise show the engine every tenth row, and the motion's speeds and the detector's
- * seconds with it. Returns, per drawn frame, [seconds, Auto's activity].
+ * seconds with it. Returns, per drawn frame, [seconds, Auto's activity, the CoolMoves pose's lowest foot point (m)].
  */
-async function play(rows: number[][]): Promise<Array<[number, string | null]>> {
-  return page.evaluate(async (rows) => {
+async function play(rows: number[][]): Promise<Array<[number, string | null, number]>> {
+  return page.evaluate(async ({ rows, feetJoints }) => {
     const w = window as any, d = w.__iwerDevice;
-    const seen: Array<[number, string | null]> = [];
+    const seen: Array<[number, string | null, number]> = [];
+    const FEET = feetJoints.map((j) => 3 * j + 1);
     const perf = performance as any, realNow = perf.now.bind(perf);
     const t0 = realNow();
     let k = 0;
@@ -78,7 +79,8 @@ async function play(rows: number[][]): Promise<Array<[number, string | null]>> {
           d.position.set(r[0], r[1], r[2]); d.quaternion.set(r[3], r[4], r[5], r[6]);
           d.controllers.left.position.set(r[7], r[8], r[9]); d.controllers.left.quaternion.set(0, 0, 0, 1);
           d.controllers.right.position.set(r[10], r[11], r[12]); d.controllers.right.quaternion.set(0, 0, 0, 1);
-          seen.push([k / 90, w.__coolmoves.snapshot().latest?.activity ?? null]);
+          const snap = w.__coolmoves.snapshot(), cm = snap.poses.coolmoves;
+          seen.push([k / 90, snap.latest?.activity ?? null, cm ? Math.min(...FEET.map((i) => cm[i])) : NaN]);
           k++;
           requestAnimationFrame(step);
         };
@@ -88,7 +90,7 @@ async function play(rows: number[][]): Promise<Array<[number, string | null]>> {
       delete perf.now; // the real clock again (ahead of the 90 Hz one: the app sees a gap, as after a pause)
     }
     return seen;
-  }, rows);
+  }, { rows, feetJoints: [J.leftFoot, J.leftToes, J.rightFoot, J.rightToes] });
 }
 
 describe('section 5 in the headset (IWER Quest 3)', () => {
@@ -110,7 +112,7 @@ describe('section 5 in the headset (IWER Quest 3)', () => {
     const runRows = [0, 1, 2].flatMap((i) => devicePoses(running, rc, n, [start[0] + i * lap[0], 0, start[2] + i * lap[2]]));
     const a = await play(punch);
     const b = await play(runRows);
-    const tail = (xs: Array<[number, string | null]>, from: number) => xs.filter(([t]) => t >= from).map(([, x]) => x);
+    const tail = (xs: Array<[number, string | null, number]>, from: number) => xs.filter(([t]) => t >= from).map(([, x]) => x);
     const boxingShare = tail(a, 1.5).filter((x) => x === 'boxing').length / Math.max(1, tail(a, 1.5).length);
     const firstRun = b.find(([, x]) => x === 'running');
     const after = firstRun ? tail(b, firstRun[0]) : [];
@@ -138,16 +140,20 @@ describe('section 5 in the headset (IWER Quest 3)', () => {
       const s = 0.22 * Math.sin((2 * Math.PI * 1.4 * k) / 90);
       rows.push([0, seatedEyes + 0.01 * Math.sin((4 * Math.PI * 1.4 * k) / 90), 0, 0, 0, 0, 1, -0.2, 0.88, -0.2 - s, 0.2, 0.88, -0.2 + s]);
     }
-    await play(rows);
+    const seen = await play(rows);
     const s = await snapshot(page);
     const standHead = PROPORTIONS.head[1] * s.settings.height;
     const cmHead = joint(s.poses.coolmoves, J.head), input = s.input as number[];
     console.log(`seated: emulated head joint ${input[IN_HEAD_POS + 1 - 0].toFixed(3)} m (after the lift), calibrated seated ${s.settings.seatedHeadY.toFixed(3)} m, avatar head ${cmHead[1].toFixed(3)} m, standing ${standHead.toFixed(3)} m, lift ${s.seated.lift.toFixed(3)} m`);
     expect(s.settings.seatedHeadY).toBeLessThan(standHead - 0.25); // the calibration measured a seated head
     expect(Math.abs(cmHead[1] - standHead)).toBeLessThan(0.05);
-    const feet = Math.min(joint(s.poses.coolmoves, J.leftToes)[1], joint(s.poses.coolmoves, J.rightToes)[1], joint(s.poses.coolmoves, J.leftFoot)[1], joint(s.poses.coolmoves, J.rightFoot)[1]);
-    expect(feet).toBeGreaterThan(-0.01);
-    expect(feet).toBeLessThan(0.15);
+    // The legs run on the floor: over the last second of the swing no foot goes below it, and the feet come
+    // down to it (a runner's flight phase lifts both for a moment, so one frame alone says little).
+    const lows = seen.filter(([t, , low]) => t >= 1 && Number.isFinite(low)).map(([, , low]) => low);
+    console.log(`seated: lowest foot over the last second ${(100 * Math.min(...lows)).toFixed(1)}–${(100 * Math.max(...lows)).toFixed(1)} cm over ${lows.length} frames`);
+    expect(lows.length).toBeGreaterThan(20);
+    expect(Math.min(...lows)).toBeGreaterThan(-0.01);
+    expect(Math.min(...lows)).toBeLessThan(0.15);
     await pressPanelItem(page, 'toggle:seated');
   });
 
