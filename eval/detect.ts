@@ -121,10 +121,8 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
   if (!opts.externalOnly) {
     dbs.forEach((d, i) => {
       for (const fold of crossTrialFolds(d.db)) {
-        const segs = side.segments(d.db, d.activity, fold.segments);
-        const mask = side.foldSearchable(d.db, d.activity, fold);
-        if (segs.length === 0 || (mask && !mask.some((k) => k))) continue;
-        replays.push({ activity: i, name: `${d.name} ${fold.name}`, ...recordAll(d, segs, fold.subject), keep: { db: i, mask } });
+        const r = side.replayable(d.db, d.activity, fold);
+        if (r) replays.push({ activity: i, name: `${d.name} ${fold.name}`, ...recordAll(d, r.segments, fold.subject), keep: { db: i, mask: r.mask } });
       }
     });
   }

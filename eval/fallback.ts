@@ -83,11 +83,10 @@ export function runFallback(opts: FallbackOptions): FallbackResult {
   for (const [ai, A] of dbs.entries()) {
     const acc = dbs.map(() => ({ frames: 0, thr: 0, fell: 0, cmThr: 0, cm: 0, ik: 0 }));
     for (const fold of crossTrialFolds(A.db)) {
-      const segs = side.segments(A.db, A.activity, fold.segments);
-      const mask = side.foldSearchable(A.db, A.activity, fold);
-      if (segs.length === 0 || (mask && !mask.some((k) => k))) continue;
-      sessions[ai].keepWindows(mask);
-      for (const seg of segs) {
+      const r = side.replayable(A.db, A.activity, fold);
+      if (!r) continue;
+      sessions[ai].keepWindows(r.mask);
+      for (const seg of r.segments) {
         const cap = opts.maxFramesPerSegment;
         const { rec, body } = recorder(A, cap ? { ...seg, end: Math.min(seg.end, seg.start + cap) } : seg);
         auto.setBody(body ?? userBody(A.db, fold.subject));

@@ -109,36 +109,42 @@ export function toReplayFrames(r: Ranges, seg: Segment, fs: number, rate: number
 /**
  * One side of the tuning split for the evaluations that search every activity database at once (activity
  * detection, eval/detect.ts, and the fallback's cross-activity replay, eval/fallback.ts), with the runner's rule:
- * - `segments`: the held-out segments cut to the side's frames (each part replayed from a reset, so no frame of
+ * - the held-out segments are cut to the side's frames (each part replayed from a reset, so no frame of
  *   the other side reaches the run even as input); 'all' keeps them whole;
  * - `searchable`: the windows a database may search, `keep` (null: all of them) less, on the tune side, every
  *   window touching an untuned frame — in every database searched, not only the replayed trial's own; null
  *   means all;
- * - `foldSearchable`: what the replayed activity's own database searches for a fold. A tune half of a `halves`
+ * - the replayed activity's own database searches, for a fold, its mask less the untuned windows. A tune half of a `halves`
  *   trial (boxing's and climbing's, one trial per subject) is held out against the other half of its trial,
  *   which is untuned: on the tune side it is held out against the other trials' tune windows instead (the
- *   other subject's), so these activities still take part in tuning and nothing untuned is searched. No
- *   window at all (a database of one trial): the caller skips the fold.
+ *   other subject's), so these activities still take part in tuning and nothing untuned is searched;
+ * - `replayable`: a fold as these evaluations replay it — its segments cut to the side and its own database's
+ *   mask — or null when there is nothing to replay or nothing to search (a database of one
+ *   trial, or no frame of the fold on this side).
  */
 export interface SplitSide {
-  segments(db: MotionDatabase, activity: string, segs: Segment[]): Segment[];
   searchable(db: MotionDatabase, activity: string, keep: Uint8Array | null): Uint8Array | null;
-  foldSearchable(db: MotionDatabase, activity: string, fold: { keep: Uint8Array; segments: Segment[] }): Uint8Array | null;
+  replayable(db: MotionDatabase, activity: string, fold: { keep: Uint8Array; segments: Segment[] }): { segments: Segment[]; mask: Uint8Array | null } | null;
 }
 
 export function splitSide(split: SplitName, file = loadSplit()): SplitSide {
   const side: Side = split === 'tune' ? 'tune' : 'untuned';
+  const segments = (db: MotionDatabase, activity: string, segs: Segment[]): Segment[] => (split === 'all' ? segs
+    : segs.flatMap((seg) => segmentRanges(db, activity, seg, side, file).map(([a, b]) => ({ ...seg, start: a, end: b })))
+      .filter((seg) => seg.end - seg.start >= 2));
+  const foldSearchable = (db: MotionDatabase, activity: string, fold: { keep: Uint8Array; segments: Segment[] }): Uint8Array | null => {
+    const own = searchable(db, activity, fold.keep);
+    if (!own || own.some((k) => k)) return own;
+    const held = new Set(fold.segments.map((seg) => db.meta.clips[seg.clip].trial));
+    const others = new Uint8Array(db.windows);
+    for (let w = 0; w < db.windows; w++) others[w] = held.has(db.meta.clips[db.windowClip[w]].trial) ? 0 : 1;
+    return searchable(db, activity, others);
+  };
   return {
-    segments: (db, activity, segs) => (split === 'all' ? segs : segs.flatMap((seg) => segmentRanges(db, activity, seg, side, file)
-      .map(([a, b]) => ({ ...seg, start: a, end: b }))).filter((seg) => seg.end - seg.start >= 2)),
     searchable,
-    foldSearchable: (db, activity, fold) => {
-      const own = searchable(db, activity, fold.keep);
-      if (!own || own.some((k) => k)) return own;
-      const held = new Set(fold.segments.map((seg) => db.meta.clips[seg.clip].trial));
-      const others = new Uint8Array(db.windows);
-      for (let w = 0; w < db.windows; w++) others[w] = held.has(db.meta.clips[db.windowClip[w]].trial) ? 0 : 1;
-      return searchable(db, activity, others);
+    replayable: (db, activity, fold) => {
+      const segs = segments(db, activity, fold.segments), mask = foldSearchable(db, activity, fold);
+      return segs.length === 0 || (mask && !mask.some((k) => k)) ? null : { segments: segs, mask };
     },
   };
   function searchable(db: MotionDatabase, activity: string, keep: Uint8Array | null): Uint8Array | null {

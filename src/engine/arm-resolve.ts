@@ -102,7 +102,8 @@ export class ArmResolver {
     // "On the floor" within STANDING_TOLERANCE: the engine's floor contact leaves its lowest foot at 0 in double
     // precision, which the Float32 pose rounds to a hair below (−1e-9). A strict `low >= 0` missed those poses,
     // and the head's descent then pushed their feet into the floor (1,162 of 15,659 shown frames on the tuning side).
-    if (low >= -STANDING_TOLERANCE && low + sy < Math.min(low, 0)) sy = Math.min(low, 0) - low;
+    const floor = Math.min(low, 0); // where a standing pose's feet may go: no lower than they already are
+    if (low >= -STANDING_TOLERANCE && low + sy < floor) sy = floor - low;
     if (Number.isFinite(sx + sy + sz)) {
       for (let i = 0; i < POSE_FLOATS; i += 3) { out[i] += sx; out[i + 1] += sy; out[i + 2] += sz; }
     }
