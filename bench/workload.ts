@@ -5,6 +5,7 @@
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import type { EngineSession } from '../src/engine/session.ts';
 import { longestClip, pingPongFrame } from '../src/engine/replay.ts';
+import { appConventionHeight } from '../src/engine/retarget.ts';
 
 export interface Workload {
   clip: number;
@@ -19,7 +20,10 @@ export function workload(db: MotionDatabase): Workload {
   const clip = longestClip(db);
   const to = db.meta.clips[clip].frames;
   const from = db.meta.clips.length < 2 ? Math.floor(to / 2) : 0;
-  const height = db.meta.subjects[db.meta.clips[clip].subject]?.height ?? 1.7;
+  // The replayed subject as the app would have calibrated it (the engine converts the app's height convention).
+  const subject = db.meta.clips[clip].subject;
+  const subjectClips = db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : []));
+  const height = appConventionHeight(db, db.meta.subjects[subject]?.height ?? 1.7, subjectClips);
   return { clip, from, to, height, frame: (step, out) => pingPongFrame(db, clip, step, out, from, to) };
 }
 

@@ -8,7 +8,7 @@ import type { PoseSolver } from '../src/engine/types.ts';
 import { createEngine, type EngineSession, type SessionParams } from '../src/engine/session.ts';
 import { DEFAULT_ACCENT_PARAMS, type AccentParams } from '../src/engine/accentuate.ts';
 import { IkSolver } from '../src/engine/ik/index.ts';
-import { clipsKept, relativeBoneLengths, standingHeadRatio, wristSpan } from '../src/engine/retarget.ts';
+import { appConventionHeight, clipsKept, relativeBoneLengths, standingHeadRatio, wristSpan } from '../src/engine/retarget.ts';
 import { armSpanFromWrists } from '../src/engine/ik/calibration.ts';
 import type { BodyCalibration } from '../src/engine/types.ts';
 import { clipSums, distinctJoints, emptySums, finalise, jointGroups, mergeSums, standardDeviation, type JointGroups, type MetricSums, type Metrics } from './metrics.ts';
@@ -238,8 +238,8 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
     p.folds++;
     const extras = inputModel === 'device' ? opts.extras!(task.database) : null;
     const recs: (Recording & { calibration: DeviceCalibration; all: Ranges; untuned: Ranges; seg: Segment })[] = segs.map((seg) => {
-      const rec = extras ? deviceRecording(srcDb, extras, seg, device) : { ...recordSegment(srcDb, seg), calibration: truthCalibration(srcDb, fold.subject) };
-      if (opts.calibration === 'truth') rec.calibration = truthCalibration(srcDb, fold.subject);
+      const rec = extras ? deviceRecording(srcDb, extras, seg, device) : { ...recordSegment(srcDb, seg), calibration: truthCalibration(srcDb, fold.subject, base.headScale) };
+      if (opts.calibration === 'truth') rec.calibration = truthCalibration(srcDb, fold.subject, base.headScale);
       const rate = rec.rate ?? srcDb.meta.sampleRate;
       const toFrames = (r: Ranges) => toReplayFrames(r, seg, srcDb.meta.sampleRate, rate, rec.frames);
       const untuned: Ranges = split === 'all' ? toFrames(segmentRanges(srcDb, task.database.activity, seg, 'untuned')) : split === 'holdout' ? [[0, rec.frames]] : [];
@@ -350,8 +350,8 @@ export function runEvaluation(opts: EvalOptions): EvalResult {
 }
 
 /** The ideal input's calibration (`--input truth`): the held-out subject's own height and arm chain. */
-function truthCalibration(db: MotionDatabase, subject: number): DeviceCalibration {
-  return { body: userBody(db, subject), heightFrom: 'truth', armSpanFrom: 'truth' };
+function truthCalibration(db: MotionDatabase, subject: number, headScale: boolean): DeviceCalibration {
+  return { body: userBody(db, subject, headScale ? 'app' : 'database'), heightFrom: 'truth', armSpanFrom: 'truth' };
 }
 
 /**
@@ -359,9 +359,14 @@ function truthCalibration(db: MotionDatabase, subject: number): DeviceCalibratio
  * span from the wrists of a T-pose — here the subject's own chest-to-wrist bone chain, both sides, measured
  * over the subject's clips (the captured T-pose frame is not in the database).
  */
-export function userBody(db: MotionDatabase, subject: number): BodyCalibration {
-  const height = db.meta.subjects[subject]?.height ?? 1.7;
+export function userBody(db: MotionDatabase, subject: number, convention: 'app' | 'database' = 'app'): BodyCalibration {
+  const metaHeight = db.meta.subjects[subject]?.height ?? 1.7;
   const clips = db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : []));
-  const wrists = height * wristSpan(relativeBoneLengths(db, clips));
+  // The engine with headScale (the default) takes the app's height convention and converts it
+  // (dbConventionHeight); without it, the height is used as it is, in the database's convention.
+  const height = convention === 'app' ? appConventionHeight(db, metaHeight, clips) : metaHeight;
+  // The bones are the subject's own (relative lengths × its database height); the span is read from their
+  // wrists with the calibrated height, as the app reads it from the wrists of a T-pose.
+  const wrists = metaHeight * wristSpan(relativeBoneLengths(db, clips));
   return { height, armSpan: wrists > 0 ? armSpanFromWrists(wrists, height) : 0 };
 }

@@ -150,17 +150,28 @@ describe('charts', () => {
 describe('the held-out user calibration', () => {
   it("is the subject's height and the arm span its T-pose would measure: its own chest-to-wrist chain, both sides", async () => {
     const { userBody } = await import('../eval/runner.ts');
-    const { relativeBoneLengths } = await import('../src/engine/retarget.ts');
+    const { dbConventionHeight, relativeBoneLengths, standingHeadRatio } = await import('../src/engine/retarget.ts');
     const { wristsFromArmSpan } = await import('../src/engine/ik/calibration.ts');
     const { J } = await import('../src/engine/skeleton.ts');
     const db = loadDatabase(join(__dirname, '..', 'public', 'motiondb', 'basketball.cmdb')).db;
     for (const subject of [0, 1]) {
-      const body = userBody(db, subject);
       const h = db.meta.subjects[subject].height;
-      expect(body.height).toBe(h);
-      const r = relativeBoneLengths(db, db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : [])));
+      const clips = db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : []));
+      const r = relativeBoneLengths(db, clips);
       const chain = [J.leftShoulder, J.leftUpperArm, J.leftLowerArm, J.leftHand, J.rightShoulder, J.rightUpperArm, J.rightLowerArm, J.rightHand];
-      expect(wristsFromArmSpan(body.armSpan, h)).toBeCloseTo(h * chain.reduce((s, j) => s + r[j], 0), 9);
+      // In the database's convention (the engine with headScale off): the META height as it is.
+      const raw = userBody(db, subject, 'database');
+      expect(raw.height).toBe(h);
+      expect(wristsFromArmSpan(raw.armSpan, raw.height)).toBeCloseTo(h * chain.reduce((s, j) => s + r[j], 0), 9);
+      // In the app's (the default, for headScale on): what the app would calibrate, its standing head joint +
+      // 0.19 m, which the engine's conversion with the subject's own head ratio turns back into the META height;
+      // the wrists stay the subject's own.
+      const app = userBody(db, subject);
+      const ratio = standingHeadRatio(db, clips);
+      expect(ratio).toBeGreaterThan(0.8);
+      expect(app.height).toBeGreaterThan(h * 1.02);
+      expect(dbConventionHeight(app.height, ratio)).toBeCloseTo(h, 9);
+      expect(wristsFromArmSpan(app.armSpan, app.height)).toBeCloseTo(h * chain.reduce((s, j) => s + r[j], 0), 9);
     }
     // The two subjects' proportions differ, so the calibration differs by more than the heights do.
     const a = userBody(db, 0), b = userBody(db, 1);

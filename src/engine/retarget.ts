@@ -126,6 +126,18 @@ export function dbConventionHeight(height: number, headRatio: number): number {
   return headRatio > 0.5 && headRatio < 1 && head > 0.3 ? head / headRatio : height;
 }
 
+/**
+ * The height the app would calibrate (ik/calibration.ts: the standing head joint + HEAD_JOINT_BELOW_HEIGHT) for a
+ * database subject of database-convention height `height` whose clips are `clips`: its own standing head joint
+ * (standingHeadRatio of its clips × height) plus HEAD_JOINT_BELOW_HEIGHT. A subject never seen standing takes the
+ * whole database's ratio, so that dbConventionHeight with that ratio gives `height` back. For replaying
+ * database subjects as users (the evaluation's ideal calibration, the benchmarks).
+ */
+export function appConventionHeight(db: MotionDatabase, height: number, clips: ArrayLike<number>): number {
+  const ratio = standingHeadRatio(db, clips) || standingHeadRatio(db);
+  return ratio > 0 ? ratio * height + HEAD_JOINT_BELOW_HEIGHT : height;
+}
+
 /** The database's reference height: the frame-weighted mean of its subjects' heights. */
 export function referenceHeight(db: MotionDatabase, clips: ArrayLike<number> | null = null): number {
   let sum = 0, n = 0;
