@@ -59,7 +59,10 @@ function percentile(sorted: Float64Array, q: number): number {
   return sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
 }
 
-export function benchIk(frames = 20000): { medianUs: number; p99Us: number; allocBytesPerFrame: number } {
+/** What benchIk times: the IK solver, or (in its test's negative control) a stand-in. */
+export interface IkLike { solve(input: Float64Array, out: Float32Array): void; reset(): void }
+
+export function benchIk(frames = 20000, make: () => IkLike = () => new IkSolver()): { medianUs: number; p99Us: number; allocBytesPerFrame: number } {
   const n = Math.max(BLOCK, Math.floor(frames / BLOCK) * BLOCK);
   const inputs = new Float64Array(n * INPUT_FLOATS);
   for (let i = 0; i < n; i++) scriptedFrame(i / HZ, inputs.subarray(i * INPUT_FLOATS, (i + 1) * INPUT_FLOATS));
@@ -67,7 +70,7 @@ export function benchIk(frames = 20000): { medianUs: number; p99Us: number; allo
   const views: Float64Array[] = [];
   for (let i = 0; i < n; i++) views.push(inputs.subarray(i * INPUT_FLOATS, (i + 1) * INPUT_FLOATS));
   const out = new Float32Array(POSE_FLOATS);
-  const solver = new IkSolver();
+  const solver = make();
 
   // Warm up over the whole trajectory, so every code path has type feedback before timing (otherwise the
   // first tracking loss, step or crouch deoptimises mid-measurement), then time blocks.
@@ -85,18 +88,26 @@ export function benchIk(frames = 20000): { medianUs: number; p99Us: number; allo
   blocks.sort();
 
   // Allocation: heap growth across a second, untimed pass. It restarts the session (reset) and runs a few
-  // hundred frames before measuring, so one-off JIT work after the reset is not counted as allocation.
+  // hundred frames before measuring, so one-off JIT work after the reset is not counted as allocation. The
+  // rest is measured in two windows and the smaller growth counts: a re-optimisation by the JIT can land in
+  // either window once (it did, 8.6 B/frame over one window in a CI run), while a per-frame allocation grows
+  // both alike (a single boxed double is 16 B/frame in each).
   const gc = (globalThis as { gc?: () => void }).gc;
   solver.reset();
   const settle = Math.min(500, n >> 2);
   for (let i = 0; i < settle; i++) solver.solve(views[i], out);
-  gc?.();
-  const h0 = process.memoryUsage().heapUsed;
-  for (let i = settle; i < n; i++) solver.solve(views[i], out);
-  const h1 = process.memoryUsage().heapUsed;
+  const half = settle + ((n - settle) >> 1);
+  let perFrame = Infinity;
+  for (const [a, b] of [[settle, half], [half, n]]) {
+    gc?.();
+    const h0 = process.memoryUsage().heapUsed;
+    for (let i = a; i < b; i++) solver.solve(views[i], out);
+    const h1 = process.memoryUsage().heapUsed;
+    perFrame = Math.min(perFrame, Math.max(0, (h1 - h0) / (b - a)));
+  }
   return {
     medianUs: percentile(blocks, 0.5),
     p99Us: percentile(blocks, 0.99),
-    allocBytesPerFrame: Math.max(0, (h1 - h0) / (n - settle)),
+    allocBytesPerFrame: perFrame,
   };
 }

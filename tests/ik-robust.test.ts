@@ -204,6 +204,14 @@ describe('IK robustness', () => {
       expect(r.p99Us).toBeGreaterThanOrEqual(r.medianUs);
       // One boxed double is 16 bytes; the heap reading itself costs a few hundred bytes in all.
       expect(r.allocBytesPerFrame).toBeLessThan(4);
+      // The measurement sees a solver that allocates one small array a frame (a negative control).
+      const sink: Float64Array[] = [];
+      const leaky = () => {
+        const s = new IkSolver();
+        let i = 0;
+        return { reset: () => s.reset(), solve: (f: Float64Array, o: Float32Array) => { s.solve(f, o); sink[i++ & 7] = new Float64Array(2); } };
+      };
+      expect(benchIk(20000, leaky).allocBytesPerFrame).toBeGreaterThan(16);
     } finally {
       if (!hadGc) delete g.gc;
     }
