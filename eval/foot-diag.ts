@@ -185,7 +185,7 @@ export function diagnose(databases: EvalDatabase[], params: SessionParams, split
       }
       if (oracle) oracleLock(`${activity} ${protocol}`, engine, task.searched.db, inner, rec.truth, rec.input, rec.frames, lockParams);
       if (stages) stageStats(`${activity} ${protocol}`, stages, rec.truth, rec.frames);
-      if (process.env.FOOT_DIAG_POPS) popStats(`${activity} ${protocol}`, inner, innerStates, rec.frames);
+      if (process.env.FOOT_DIAG_POPS) { popStats(`${activity} ${protocol}`, inner, innerStates, rec.frames, targets); popStats(`(shown) ${activity} ${protocol}`, shown, states, rec.frames, targets); }
       if (process.env.FOOT_DIAG_SIGNALS) signalStats(`${activity} ${protocol}`, rec.truth, rec.input, targets, weights, ikFeet, rec.frames);
       if (process.env.FOOT_DIAG_HEIGHTS) heightStats(`${activity} ${protocol}`, inner, rec.truth, innerStates, targets, weights, rec.frames);
     }
@@ -380,16 +380,19 @@ function stageStats(key: string, st: Float64Array, truth: Float32Array, frames: 
 }
 
 const POPS: Record<string, number[]> = {};
-function popStats(key: string, pred: Float32Array, states: Uint8Array, frames: number): void {
+function popStats(key: string, pred: Float32Array, states: Uint8Array, frames: number, targets: Float64Array): void {
   for (let t = 2; t < frames; t++) {
     for (let k = 0; k < 2; k++) {
       const a = footStateName(states[t - 1], k), b = footStateName(states[t], k);
       if (a === b || (a === 'none' && b === 'contact') || (a === 'contact' && b === 'none')) continue;
       const i = 3 * (k === 0 ? J.leftFoot : J.rightFoot), o = t * POSE_FLOATS + i, q = o - POSE_FLOATS, r = q - POSE_FLOATS;
       const pop = Math.hypot(pred[o] - 2 * pred[q] + pred[r], pred[o + 1] - 2 * pred[q + 1] + pred[r + 1], pred[o + 2] - 2 * pred[q + 2] + pred[r + 2]);
+      // The same second difference of where the pose wanted the ankle (before the lock): the pose's own jerk.
+      const g = 6 * t + 3 * k, h = g - 6, m = h - 6;
+      const own = Math.hypot(targets[g] - 2 * targets[h] + targets[m], targets[g + 1] - 2 * targets[h + 1] + targets[m + 1], targets[g + 2] - 2 * targets[h + 2] + targets[m + 2]);
       const n = `${a}→${b}`;
-      const e = (POPS[`${key} ${n}`] ??= [0, 0, 0]);
-      e[0]++; e[1] = Math.max(e[1], pop); if (pop > 0.02) e[2]++;
+      const e = (POPS[`${key} ${n}`] ??= [0, 0, 0, 0]);
+      e[0]++; if (pop > e[1]) { e[1] = pop; e[3] = own; } if (pop > 0.02) e[2]++;
     }
   }
 }
@@ -462,7 +465,7 @@ function main(argv: string[]): void {
   }
   for (const [k, c] of Object.entries(ORACLE_COST)) console.log(describeOracleCost(k, c));
   for (const [k, S] of Object.entries(STAGES_SUM)) console.log(`stages ${k}: ` + STAGE_NAMES.map((n, i) => `${n} ${(100 * S[i] / Math.max(1, S[STAGE_NAMES.length])).toFixed(1)}`).join(' · ') + ` cm/s; blend − smoothed ankle gap ${(100 * S[STAGE_NAMES.length + 1] / Math.max(1, S[STAGE_NAMES.length])).toFixed(1)} cm`);
-  for (const [k, e] of Object.entries(POPS)) console.log(`pops (Worker's pose) ${k}: ${e[0]} events, largest ${(100 * e[1]).toFixed(2)} cm, ${e[2]} over 2 cm`);
+  for (const [k, e] of Object.entries(POPS)) console.log(`pops ${k}: ${e[0]} events, largest ${(100 * e[1]).toFixed(2)} cm (the pose's own there ${(100 * e[3]).toFixed(2)} cm), ${e[2]} over 2 cm`);
   for (const [k, S] of Object.entries(SIG)) console.log(k, Object.entries(S).map(([n, [tp, p, g]]) => `${n}: P ${(tp / Math.max(1, p)).toFixed(2)} R ${(tp / Math.max(1, g)).toFixed(2)}`).join(' · '));
   for (const [k, h] of Object.entries(HSTAT)) console.log(k, 'unlocked planted: pose ankle height <6/<9/<12/≥12 cm × speed <0.3/<0.6/<1/≥1 m/s', JSON.stringify(h.map((r) => r.slice(0, 4))), 'mean weight', h.map((r) => (r[4] / Math.max(1, r[0] + r[1] + r[2] + r[3])).toFixed(2)).join('/'));
   if (json) writeFileSync(json, JSON.stringify(r, null, 1));

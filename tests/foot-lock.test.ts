@@ -100,6 +100,41 @@ describe('foot lock on synthetic stances', () => {
     }
   });
 
+  /** The largest second difference of the left ankle over frames [a, b) (m per frame²): a pop. */
+  const jerk = (fr: Frame[], a: number, b: number) => {
+    let m = 0;
+    for (let f = Math.max(a, 2); f < b; f++) m = Math.max(m, dist3(fr[f].pose, A(0), fr[f - 1].pose, A(0)) > 0 ? Math.hypot(
+      fr[f].pose[A(0)] - 2 * fr[f - 1].pose[A(0)] + fr[f - 2].pose[A(0)],
+      fr[f].pose[A(0) + 1] - 2 * fr[f - 1].pose[A(0) + 1] + fr[f - 2].pose[A(0) + 1],
+      fr[f].pose[A(0) + 2] - 2 * fr[f - 1].pose[A(0) + 2] + fr[f - 2].pose[A(0) + 2]) : 0);
+    return m;
+  };
+
+  it('a foot the pose stops dead locks a frame later, not on the stop, whose jerk is the pose\'s own', () => {
+    // The pose's feet move at 1.8 m/s until frame 30 and stand from there on; contact all along.
+    const stop = 30;
+    const fr = run(120, (t, m) => { m[0] = 0; m[1] = 0; m[2] = -1.8 * Math.min(t, stop * DT); }, () => 1);
+    // Frame 31 is the first slow one (the pose's own stop: 2 cm per frame² there); the lock waits for frame 32.
+    expect(fr[stop + 1].locked[0]).toBe(0);
+    expect(fr[stop + 2].locked[0]).toBe(1);
+    expect(jerk(fr, stop + 2, 120)).toBeLessThan(0.002);
+  });
+
+  it('a lock the pose walks away from is released early enough to keep the foot\'s velocity continuous', () => {
+    // Standing (locked) for 60 frames, then the pose walks off sideways at 1 m/s; contact all along.
+    const fr = run(200, (t, m) => { m[0] = Math.max(0, t - 60 * DT); m[1] = 0; m[2] = 0; }, () => 1, { footReleaseDistance: 0.2 });
+    expect(fr[59].locked[0]).toBe(1);
+    const rel = fr.findIndex((x, f) => f > 60 && x.locked[0] === 0);
+    expect(rel).toBeGreaterThan(60);
+    // Released with room for the blend to carry the 1 m/s difference, on the first frame past it (the pose moves
+    // 1.1 cm a frame): well before the pose is R away…
+    const d = Math.abs(fr[rel].target[A(0)] - fr[rel - 1].pose[A(0)]);
+    expect(d).toBeLessThan(0.2 - (4 / 27) * DEFAULT_FOOT_LOCK.footBlendSeconds * 1 + DT + 1e-6);
+    // …so the foot sets off smoothly (0.5 cm per frame², the blend's own; a release at R itself, with no room for the velocity, 1.3 cm)
+    expect(jerk(fr, rel - 2, 200)).toBeLessThan(0.007);
+    for (const x of fr) expect(Math.abs(x.pose[A(0)] - x.target[A(0)])).toBeLessThanOrEqual(0.2 + 1e-6);
+  });
+
   it('without the lock the same foot slides with the pose (the test above can fail)', () => {
     const fr = run(200, sway, (f) => (f >= 10 ? 1 : 0), { footLock: false });
     const a = A(0);
@@ -212,12 +247,17 @@ describe('foot lock property test', () => {
       const fl = new FootLock();
       const p = { ...DEFAULT_FOOT_LOCK, footLeash };
       const pose = new Float32Array(POSE_FLOATS), target = new Float32Array(POSE_FLOATS);
-      let x = 0, z = 0, y = 0, yaw = 0, contact = 0, worst = 0, locks = 0, low = Infinity;
+      let x = 0, z = 0, y = 0, yaw = 0, contact = 0, worst = 0, locks = 0, low = Infinity, moving = true;
       for (let f = 0; f < 50_000; f++) {
         const dt = rand() < 0.01 ? rand() * 0.5 : 1 / (60 + rand() * 60);
         const r = rand();
         if (r < 0.002) { x += (rand() - 0.5) * 20; z += (rand() - 0.5) * 20; } // a teleport (no reset)
-        else { x += (rand() - 0.5) * 0.05; z += (rand() - 0.5) * 0.05; }
+        else {
+          // Spells of standing (a sway of millimetres, where feet lock) between spells of fast random motion.
+          if (rand() < 0.02) moving = !moving;
+          const m = moving ? 0.05 : 0.004;
+          x += (rand() - 0.5) * m; z += (rand() - 0.5) * m;
+        }
         y = Math.max(-0.1, Math.min(0.1, y + (rand() - 0.5) * 0.02));
         yaw += rand() < 0.01 ? (rand() - 0.5) * 6 : (rand() - 0.5) * 0.05; // now and then a fast turn
         if (rand() < 0.03) contact = rand();

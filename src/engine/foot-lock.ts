@@ -7,12 +7,15 @@
 // - a contact flag: the blended contact weight of the matched windows (their CONT bits under the same
 //   inverse-distance weights as the pose), smoothed like the pose, with hysteresis (on above `footLockOn`,
 //   off below `footLockOff`);
-// - a lock point: when contact starts, the point where the foot is coming to rest (its position plus a third
-//   of a blend time of its velocity, so it decelerates onto the point monotonically); while locked the ankle's
+// - a lock point: when contact starts and the foot has moved slower than `footLockSpeed` for two frames (not on
+//   the frame the pose stops it dead, whose jerk the lock-in would inherit), the point where the foot is coming
+//   to rest (its position plus a third of a blend time of its velocity, so it decelerates onto the point
+//   monotonically); while locked the ankle's
 //   world position is held there and the leg is re-solved by the engine's two-bone IK, the knee bending
 //   towards the pose's knee; the toes keep the direction they had when the foot landed;
 // - release when contact ends, when the lock point is further than `footReleaseDistance` from where the pose
-//   wants the foot, when the leg cannot reach it (the hip, lowered by the largest hip drop, further from it
+//   wants the foot — less the room the blend back needs for the pose foot's speed, so the released foot keeps
+//   its velocity continuous without straying further than that distance —, when the leg cannot reach it (the hip, lowered by the largest hip drop, further from it
 //   than `footReleaseReach` × thigh + shin: IK would otherwise leave the ankle short, dragged by the hip),
 //   when the head moves faster than `footReleaseSpeed` or turns faster than `footReleaseTurn` (a step, a
 //   spin), or when the lock is switched off;
@@ -83,8 +86,8 @@ export const FL_DT = 0, FL_HEAD_SPEED = 1, FL_YAW = 2, FL_STEP_WEIGHT = 3, FL_WE
 export const FL_MIX = 6;
 
 // Per-foot state, STRIDE floats.
-const LX = 0, X0 = 3, V0 = 6, T = 9, BLEND = 10, OUT = 11, PF = 14, HAS = 17, TOE = 18, HELD = 21, CW = 24, DES = 25, DUR = 28;
-const STRIDE = 29;
+const LX = 0, X0 = 3, V0 = 6, T = 9, BLEND = 10, OUT = 11, PF = 14, HAS = 17, TOE = 18, HELD = 21, CW = 24, DES = 25, DUR = 28, SLOW = 29;
+const STRIDE = 30;
 /** Velocities fed to the inertializer are clamped to this (m/s): a glitch must not fling a foot. */
 const MAX_SPEED = 2;
 
@@ -176,7 +179,11 @@ export class FootLock {
     if (has) { vx = (ox - s[b + OUT]) / dt; vy = (oy - s[b + OUT + 1]) / dt; vz = (oz - s[b + OUT + 2]) / dt; }
     const free = !p.footLock || this.f[F_FAST] === 1;
     // Not while the pose is still gliding in from the IK fallback (at start-up): it would lock a foot in passing.
-    const settled = this.io[FL_MIX] > 0.95 && vx * vx + vz * vz < p.footLockSpeed * p.footLockSpeed;
+    // Slow for two frames running: a foot the pose stops dead within one frame (a change of matches) has its own
+    // jerk on that frame, which a lock taken there would inherit as its lock-in; a frame later it is at rest.
+    const slow = vx * vx + vz * vz < p.footLockSpeed * p.footLockSpeed;
+    const settled = this.io[FL_MIX] > 0.95 && slow && s[b + SLOW] === 1;
+    s[b + SLOW] = slow ? 1 : 0;
     if (!locked && this.contact[foot] === 1 && !free && has && settled) {
       // Lock where the foot comes to rest: with x0 = −v·T/3 and v0 = v the Hermite offset is v·T·(s − 1)³/3,
       // a monotone deceleration onto the point. Horizontal only: the foot keeps its height.
@@ -200,7 +207,11 @@ export class FootLock {
       s[b + LX] += k * (px - s[b + LX]); s[b + LX + 2] += k * (pz - s[b + LX + 2]);
       const dx = s[b + LX] - px, dz = s[b + LX + 2] - pz, R = p.footReleaseDistance;
       const d2 = dx * dx + dz * dz;
-      const far = p.footLeash ? false : d2 > R * R;
+      // Released early enough for the blend back to carry the foot's velocity difference (the pose's foot moves,
+      // the locked one does not) without leaving R: the Hermite curve's velocity term adds up to 4/27 · T · |Δv|.
+      const rv = Math.min(Math.sqrt(vpx * vpx + vpz * vpz), MAX_SPEED);
+      const Rr = Math.max(0, R - (4 / 27) * T_ * rv);
+      const far = p.footLeash ? false : d2 > Rr * Rr;
       const unreachable = !far && this.outOfReach(pose, lengths, foot, p);
       if (p.footLeash && d2 > R * R) {
         // On a leash: the lock point is dragged along, R behind the pose's foot, instead of let go.
