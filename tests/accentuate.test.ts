@@ -382,6 +382,23 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     expect(out.every(Number.isFinite)).toBe(true);
   });
 
+  it('switching headScale live rescales the user at once, as an engine built with that setting would', () => {
+    const db = load('running');
+    const body = { height: 1.75, armSpan: 0 };
+    const live = createEngine(db), off = createEngine(db, { params: { headScale: false } }), on = createEngine(db);
+    for (const e of [live, off, on]) e.setBody(body);
+    live.setParams({ headScale: false });
+    const input = new Float64Array(INPUT_FLOATS), ol = new Float32Array(POSE_FLOATS), oo = new Float32Array(POSE_FLOATS), on2 = new Float32Array(POSE_FLOATS);
+    let differs = false;
+    for (let f = 0; f < 60; f++) {
+      clipInputFrame(db, 1, f, input);
+      live.solve(input, ol); off.solve(input, oo); on.solve(input, on2);
+      expect(ol).toEqual(oo);
+      if (ol.some((v, i) => v !== on2[i])) differs = true;
+    }
+    expect(differs).toBe(true); // the setting does change the pose, so the equality above says something
+  });
+
   it('is deterministic: two engines fed the same frames give bit-identical poses', () => {
     const db = load('running');
     const a = createEngine(db), b = createEngine(db);

@@ -389,10 +389,12 @@ export class Accentuator implements PoseSolver {
   }
 
   setParams(p: Partial<AccentParams>): void {
-    const weightBefore = this.params.heightWeight;
+    const weightBefore = this.params.heightWeight, headScaleBefore = this.params.headScale;
     this.params = paramsRecord({ ...this.params, ...p });
     this.normaliseParams();
     if (this.params.heightWeight !== weightBefore) this.rebuild(this.keep);
+    // The user's height convention decides the bones and the scale the frame reads (scaleBones).
+    else if (this.params.headScale !== headScaleBefore) this.scaleBones();
   }
 
   /** Clamps the parameters into range (k within the scratch arrays) and derives what the frame reads. */
