@@ -105,8 +105,7 @@ export function runDetection(opts: DetectionOptions): DetectionResult {
   const n = dbs.length;
   // What each database searches between folds: everything, or on the tune side only its tune windows.
   const side = splitSide(opts.split ?? 'all');
-  const base = dbs.map((d) => side.searchable(d.db, d.activity, null));
-  base.forEach((m, i) => { if (m) sessions[i].keepWindows(m); });
+  const base = side.applyBase(dbs, sessions);
   const confusion = names.map(() => new Array<number>(n).fill(0));
   const trials: DetectionTrial[] = [];
   const replays: Replay[] = [];

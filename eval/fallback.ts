@@ -75,8 +75,7 @@ export function runFallback(opts: FallbackOptions): FallbackResult {
   const auto = new AutoSolver(dbs.map((d, i) => ({ name: d.activity, session: sessions[i] })), { detector: opts.detector });
   const guards = dbs.map(() => new OutOfActivityGuard(dbs.length));
   const side = splitSide(opts.split ?? 'all');
-  const base = dbs.map((d) => side.searchable(d.db, d.activity, null));
-  base.forEach((m, i) => { if (m) sessions[i].keepWindows(m); });
+  const base = side.applyBase(dbs, sessions);
   const pairs: FallbackPair[] = [];
   const shown = new Float32Array(POSE_FLOATS), guarded = new Float32Array(POSE_FLOATS);
   const recorder = opts.record ?? idealRecorder;

@@ -125,6 +125,11 @@ export function toReplayFrames(r: Ranges, seg: Segment, fs: number, rate: number
 export interface SplitSide {
   searchable(db: MotionDatabase, activity: string, keep: Uint8Array | null): Uint8Array | null;
   replayable(db: MotionDatabase, activity: string, fold: { keep: Uint8Array; segments: Segment[] }): { segments: Segment[]; mask: Uint8Array | null } | null;
+  /**
+   * Every database's side-wide mask (its searchable windows with no fold held out), applied to its session;
+   * returned, so a replay that narrows a session's windows can restore them.
+   */
+  applyBase(dbs: readonly { db: MotionDatabase; activity: string }[], sessions: readonly { keepWindows(mask: Uint8Array | null): void }[]): (Uint8Array | null)[];
 }
 
 export function splitSide(split: SplitName, file = loadSplit()): SplitSide {
@@ -146,6 +151,11 @@ export function splitSide(split: SplitName, file = loadSplit()): SplitSide {
       const segs = segments(db, activity, fold.segments), mask = foldSearchable(db, activity, fold);
       return segs.length === 0 || (mask && !mask.some((k) => k)) ? null : { segments: segs, mask };
     },
+    applyBase: (dbs, sessions) => dbs.map((d, i) => {
+      const m = searchable(d.db, d.activity, null);
+      if (m) sessions[i].keepWindows(m);
+      return m;
+    }),
   };
   function searchable(db: MotionDatabase, activity: string, keep: Uint8Array | null): Uint8Array | null {
     return split !== 'tune' ? keep : dropUntunedWindows(db, activity, keep ? Uint8Array.from(keep) : new Uint8Array(db.windows).fill(1), file);
