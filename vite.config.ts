@@ -1,6 +1,7 @@
 import { defineConfig } from 'vite';
 import { resolve } from 'node:path';
 import { relayPlugin } from './src/relay/vite-plugin.ts';
+import { binaryTypesPlugin } from './src/serve/binary-types.ts';
 
 // kd-tree-javascript and mnemonist are only imported from the Worker; Vite's dependency scanner does not
 // follow `new URL(..., import.meta.url)` workers, so without this the dev server re-optimises on first load
@@ -26,7 +27,9 @@ export const ISOLATION_HEADERS = {
 
 export default defineConfig({
   // The spectator relay (src/relay/), mounted on whichever server serves the page: ws(s)://<page origin>/relay.
-  plugins: [relayPlugin()],
+  // Binary content types for the databases, recordings and avatars, so no server gzips them on the fly
+  // (src/serve/binary-types.ts).
+  plugins: [relayPlugin(), binaryTypesPlugin()],
   server: { host: '127.0.0.1', port: 5173, headers: ISOLATION_HEADERS },
   preview: { host: '127.0.0.1', port: 4173, headers: ISOLATION_HEADERS },
   optimizeDeps: { include: ['kd-tree-javascript', 'mnemonist', 'iwer', 'idb', 'mediabunny'] },

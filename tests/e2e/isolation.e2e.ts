@@ -7,6 +7,7 @@ import type { Browser } from 'playwright-core';
 import { createServer as createVite } from 'vite';
 import { spawn, type ChildProcess } from 'node:child_process';
 import { join } from 'node:path';
+import { statSync } from 'node:fs';
 import { ErrorLog, launch, openPage, ROOT, VIEWPORT } from './helpers.ts';
 
 let browser: Browser;
@@ -80,3 +81,29 @@ describe('cross-origin isolation', () => {
     try { expect((await probe(url, false)).isolated).toBe(true); } finally { await stop(child); }
   }, 180_000);
 });
+
+describe('binary files are served as binary (src/serve/binary-types.ts)', () => {
+  // The compression middleware of `vite preview` gzips whatever it takes for text, an empty type included: the
+  // 3.2 MB database then took 145–175 ms to serve instead of 13–28. Node's fetch asks for gzip like a browser.
+  const get = (path: string) => fetch(new URL(path, inject('baseURL')), { headers: { 'accept-encoding': 'gzip, deflate, br' } });
+
+  it('the databases and the avatar: their own type, no content encoding, every byte', async () => {
+    for (const [path, type] of [['motiondb/basketball.cmdb', 'application/octet-stream'], ['avatars/Godette_vrm_v4.vrm', 'model/gltf-binary']]) {
+      const r = await get(`${path}?r=${Math.random()}`);
+      expect(r.status).toBe(200);
+      expect(r.headers.get('content-type')).toBe(type);
+      expect(r.headers.get('content-encoding')).toBeNull();
+      const bytes = (await r.arrayBuffer()).byteLength;
+      expect(bytes).toBe(statSync(join(ROOT, 'public', path)).size);
+    }
+  });
+
+  it('while text still is compressed (the check above can fail)', async () => {
+    const html = await (await get('')).text();
+    const js = /src="([^"]+\.js)"/.exec(html)?.[1];
+    expect(js).toBeTruthy();
+    const r = await get(js!);
+    expect(r.headers.get('content-encoding')).toBe('gzip');
+  });
+});
+
