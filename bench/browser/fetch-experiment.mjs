@@ -3,6 +3,10 @@
 // largest database fetched in headless Chromium from `vite preview` of the build, three times each, with a
 // fresh query string every time (a cold request), from the page and from a Worker, with the default HTTP
 // cache mode and with `cache: 'no-store'`. Run `npx vite build` first, then `node bench/browser/fetch-experiment.mjs`.
+// Its 150–600 ms from a Worker (fifth session) were the server gzipping the untyped file on every request, not
+// Chromium: with src/serve/binary-types.ts a cold fetch from a Worker took 32–51 ms (six fetches, session 6). From
+// the page it still took 444–742 ms: that page's main thread is busy drawing the app in software, which is why the
+// app fetches its databases in the engine Worker (docs/performance.md).
 import { chromium } from 'playwright-core';
 import { spawn } from 'node:child_process';
 const srv = spawn('npx', ['vite', 'preview', '--port', '4198', '--strictPort'], { cwd: new URL('../..', import.meta.url).pathname, stdio: 'ignore' });
