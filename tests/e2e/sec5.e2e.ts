@@ -15,7 +15,7 @@ import { PROPORTIONS } from '../../src/engine/ik/proportions.ts';
 import { IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_RIGHT_POS, INPUT_FLOATS } from '../../src/engine/types.ts';
 import { EYES_TO_HEAD_JOINT } from '../../src/app/xr-input.ts';
 import {
-  ErrorLog, frames, GRIP, ID, joint, launch, openInVr, pressPanelItem, rotate, ROOT, setDevice, snapshot,
+  ErrorLog, frames, GRIP, ID, launch, openInVr, pressPanelItem, rotate, ROOT, setDevice, snapshot,
   waitFor, wristFromRay, type Quat, type Vec3,
 } from './helpers.ts';
 
@@ -62,10 +62,15 @@ function devicePoses(db: MotionDatabase, clip: number, frames: number, shift: Ve
  * in real time would otherwise show the engine every tenth row, and the motion's speeds and the detector's
  * seconds with it. Returns, per drawn frame, [seconds, Auto's activity, the CoolMoves pose's lowest foot point (m)].
  */
-async function play(rows: number[][]): Promise<Array<[number, string | null, number]>> {
-  return page.evaluate(async ({ rows, feetJoints }) => {
+/**
+ * Plays `rows` (head xyz, quat xyzw, left xyz, right xyz) one per drawn frame on a 90 Hz clock; per frame, the
+ * time, the activity shown, the CoolMoves avatar's lowest foot point and its head joint's height (NaN while that
+ * avatar is hidden).
+ */
+async function play(rows: number[][]): Promise<Array<[number, string | null, number, number]>> {
+  return page.evaluate(async ({ rows, feetJoints, head }) => {
     const w = window as any, d = w.__iwerDevice;
-    const seen: Array<[number, string | null, number]> = [];
+    const seen: Array<[number, string | null, number, number]> = [];
     const FEET = feetJoints.map((j) => 3 * j + 1);
     const perf = performance as any, realNow = perf.now.bind(perf);
     const t0 = realNow();
@@ -80,7 +85,7 @@ async function play(rows: number[][]): Promise<Array<[number, string | null, num
           d.controllers.left.position.set(r[7], r[8], r[9]); d.controllers.left.quaternion.set(0, 0, 0, 1);
           d.controllers.right.position.set(r[10], r[11], r[12]); d.controllers.right.quaternion.set(0, 0, 0, 1);
           const snap = w.__coolmoves.snapshot(), cm = snap.poses.coolmoves;
-          seen.push([k / 90, snap.latest?.activity ?? null, cm ? Math.min(...FEET.map((i) => cm[i])) : NaN]);
+          seen.push([k / 90, snap.latest?.activity ?? null, cm ? Math.min(...FEET.map((i) => cm[i])) : NaN, cm ? cm[3 * head + 1] : NaN]);
           k++;
           requestAnimationFrame(step);
         };
@@ -90,7 +95,7 @@ async function play(rows: number[][]): Promise<Array<[number, string | null, num
       delete perf.now; // the real clock again (ahead of the 90 Hz one: the app sees a gap, as after a pause)
     }
     return seen;
-  }, { rows, feetJoints: [J.leftFoot, J.leftToes, J.rightFoot, J.rightToes] });
+  }, { rows, feetJoints: [J.leftFoot, J.leftToes, J.rightFoot, J.rightToes], head: J.head });
 }
 
 describe('section 5 in the headset (IWER Quest 3)', () => {
@@ -112,7 +117,7 @@ describe('section 5 in the headset (IWER Quest 3)', () => {
     const runRows = [0, 1, 2].flatMap((i) => devicePoses(running, rc, n, [start[0] + i * lap[0], 0, start[2] + i * lap[2]]));
     const a = await play(punch);
     const b = await play(runRows);
-    const tail = (xs: Array<[number, string | null, number]>, from: number) => xs.filter(([t]) => t >= from).map(([, x]) => x);
+    const tail = (xs: Array<[number, string | null, number, number]>, from: number) => xs.filter(([t]) => t >= from).map(([, x]) => x);
     const boxingShare = tail(a, 1.5).filter((x) => x === 'boxing').length / Math.max(1, tail(a, 1.5).length);
     const firstRun = b.find(([, x]) => x === 'running');
     const after = firstRun ? tail(b, firstRun[0]) : [];
@@ -141,12 +146,15 @@ describe('section 5 in the headset (IWER Quest 3)', () => {
       rows.push([0, seatedEyes + 0.01 * Math.sin((4 * Math.PI * 1.4 * k) / 90), 0, 0, 0, 0, 1, -0.2, 0.88, -0.2 - s, 0.2, 0.88, -0.2 + s]);
     }
     const seen = await play(rows);
+    // Read during the swing, not after it: the return to the real clock is a time gap, after which the avatar
+    // may be hidden for a frame or two (a snapshot there once found no CoolMoves pose at all).
     const s = await snapshot(page);
     const standHead = PROPORTIONS.head[1] * s.settings.height;
-    const cmHead = joint(s.poses.coolmoves, J.head), input = s.input as number[];
-    console.log(`seated: emulated head joint ${input[IN_HEAD_POS + 1 - 0].toFixed(3)} m (after the lift), calibrated seated ${s.settings.seatedHeadY.toFixed(3)} m, avatar head ${cmHead[1].toFixed(3)} m, standing ${standHead.toFixed(3)} m, lift ${s.seated.lift.toFixed(3)} m`);
+    const heads = seen.filter(([t, , , h]) => t >= 1 && Number.isFinite(h)).map(([, , , h]) => h);
+    console.log(`seated: calibrated seated head ${s.settings.seatedHeadY.toFixed(3)} m, avatar head over the last second ${Math.min(...heads).toFixed(3)}–${Math.max(...heads).toFixed(3)} m (${heads.length} frames), standing ${standHead.toFixed(3)} m, lift ${s.seated.lift.toFixed(3)} m`);
     expect(s.settings.seatedHeadY).toBeLessThan(standHead - 0.25); // the calibration measured a seated head
-    expect(Math.abs(cmHead[1] - standHead)).toBeLessThan(0.05);
+    expect(heads.length).toBeGreaterThan(20);
+    for (const h of heads) expect(Math.abs(h - standHead)).toBeLessThan(0.05);
     // The legs run on the floor: over the last second of the swing no foot goes below it, and the feet come
     // down to it (a runner's flight phase lifts both for a moment, so one frame alone says little).
     const lows = seen.filter(([t, , low]) => t >= 1 && Number.isFinite(low)).map(([, , low]) => low);

@@ -136,7 +136,14 @@ describe('immersive-vr session (IWER Quest 3)', () => {
       `Worker pose without the re-solve mean ${(mean(raw) * 100).toFixed(2)} max ${(Math.max(...raw) * 100).toFixed(2)} cm`);
     expect(r.length).toBeGreaterThan(10);
     expect(Math.max(...drawn)).toBeLessThan(0.05);
-    expect(mean(raw)).toBeGreaterThan(mean(drawn));
+    // Whether the Worker's pose lags at all depends on the machine: with shared memory it often answers within
+    // the frame (a clean-clone run saw 0.00 cm on every frame; another, 3.9 cm at the jab's fastest). Where it
+    // lagged (its wrist over 2 mm from the target), the drawn wrist is nearer the target on every such frame;
+    // nowhere is it further on average.
+    const lagged = r.filter(([, w]) => w > 0.002);
+    console.log(`continuous punch: the Worker's pose lagged on ${lagged.length} of ${r.length} frames`);
+    for (const [d, w] of lagged) expect(d).toBeLessThan(w);
+    expect(mean(drawn)).toBeLessThanOrEqual(mean(raw) + 1e-4);
   });
 
   it('the in-headset panel switches the activity by controller ray + trigger', async () => {

@@ -111,6 +111,8 @@ export class BodyControls {
     const sample = source === 'sample';
     this.current = { name, source, version: a.meta.metaVersion, credit: sample ? SAMPLE_VRM.credit : null };
     if (show) this.avatars.kind = 'vrm';
+    // The credit line and the panel row change with the avatar, not after the IndexedDB write below.
+    this.refresh();
     this.messages.note(`avatar ${name} (VRM ${a.meta.metaVersion === '0' ? '0.x' : '1.0'}) loaded`);
     if (source === 'file' || source === 'url') {
       try { await saveLastVrm(name, bytes); } catch { /* IndexedDB unavailable: not kept */ }
