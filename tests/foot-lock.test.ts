@@ -103,10 +103,10 @@ describe('foot lock on synthetic stances', () => {
   /** The largest second difference of the left ankle over frames [a, b) (m per frame²): a pop. */
   const jerk = (fr: Frame[], a: number, b: number) => {
     let m = 0;
-    for (let f = Math.max(a, 2); f < b; f++) m = Math.max(m, dist3(fr[f].pose, A(0), fr[f - 1].pose, A(0)) > 0 ? Math.hypot(
+    for (let f = Math.max(a, 2); f < b; f++) m = Math.max(m, Math.hypot(
       fr[f].pose[A(0)] - 2 * fr[f - 1].pose[A(0)] + fr[f - 2].pose[A(0)],
       fr[f].pose[A(0) + 1] - 2 * fr[f - 1].pose[A(0) + 1] + fr[f - 2].pose[A(0) + 1],
-      fr[f].pose[A(0) + 2] - 2 * fr[f - 1].pose[A(0) + 2] + fr[f - 2].pose[A(0) + 2]) : 0);
+      fr[f].pose[A(0) + 2] - 2 * fr[f - 1].pose[A(0) + 2] + fr[f - 2].pose[A(0) + 2]));
     return m;
   };
 
