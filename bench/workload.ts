@@ -5,7 +5,7 @@
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
 import type { EngineSession } from '../src/engine/session.ts';
 import { longestClip, pingPongFrame } from '../src/engine/replay.ts';
-import { appConventionHeight } from '../src/engine/retarget.ts';
+import { appConventionHeight, subjectClips } from '../src/engine/retarget.ts';
 
 export interface Workload {
   clip: number;
@@ -22,8 +22,7 @@ export function workload(db: MotionDatabase): Workload {
   const from = db.meta.clips.length < 2 ? Math.floor(to / 2) : 0;
   // The replayed subject as the app would have calibrated it (the engine converts the app's height convention).
   const subject = db.meta.clips[clip].subject;
-  const subjectClips = db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : []));
-  const height = appConventionHeight(db, db.meta.subjects[subject]?.height ?? 1.7, subjectClips);
+  const height = appConventionHeight(db, db.meta.subjects[subject]?.height ?? 1.7, subjectClips(db, subject));
   return { clip, from, to, height, frame: (step, out) => pingPongFrame(db, clip, step, out, from, to) };
 }
 

@@ -9,6 +9,7 @@
 //                 time into two halves, each held out against the other half of the same trial; the searched windows lie wholly in the other half and at least `guard`
 //                 frames away from the held-out half (a window spans frames end − 8·a … end).
 import type { MotionDatabase } from '../src/engine/dbtypes.ts';
+import { subjectClips } from '../src/engine/retarget.ts';
 
 export type Protocol = 'crossTrial' | 'crossSubject';
 export type Split = 'trial' | 'subject' | 'halves' | 'external';
@@ -77,8 +78,7 @@ export function crossSubjectFolds(db: MotionDatabase): Fold[] {
   return subjects.map((s) => {
     const keep = new Uint8Array(db.windows);
     for (let w = 0; w < db.windows; w++) keep[w] = db.windowSubject[w] === s ? 0 : 1;
-    const segments: Segment[] = [];
-    db.meta.clips.forEach((c, i) => { if (c.subject === s) segments.push(wholeClip(db, i)); });
+    const segments: Segment[] = subjectClips(db, s).map((i) => wholeClip(db, i));
     return {
       protocol: 'crossSubject', split: 'subject', name: db.meta.subjects[s]?.id ?? String(s), subject: s, segments, keep,
     } satisfies Fold;

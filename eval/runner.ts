@@ -8,7 +8,7 @@ import type { PoseSolver } from '../src/engine/types.ts';
 import { createEngine, type EngineSession, type SessionParams } from '../src/engine/session.ts';
 import { DEFAULT_ACCENT_PARAMS, type AccentParams } from '../src/engine/accentuate.ts';
 import { IkSolver } from '../src/engine/ik/index.ts';
-import { appConventionHeight, clipsKept, relativeBoneLengths, standingHeadRatio, wristSpan } from '../src/engine/retarget.ts';
+import { appConventionHeight, clipsKept, relativeBoneLengths, standingHeadRatio, subjectClips, wristSpan } from '../src/engine/retarget.ts';
 import { armSpanFromWrists } from '../src/engine/ik/calibration.ts';
 import type { BodyCalibration } from '../src/engine/types.ts';
 import { clipSums, distinctJoints, emptySums, finalise, jointGroups, mergeSums, standardDeviation, type JointGroups, type MetricSums, type Metrics } from './metrics.ts';
@@ -361,7 +361,7 @@ function truthCalibration(db: MotionDatabase, subject: number, headScale: boolea
  */
 export function userBody(db: MotionDatabase, subject: number, convention: 'app' | 'database' = 'app'): BodyCalibration {
   const metaHeight = db.meta.subjects[subject]?.height ?? 1.7;
-  const clips = db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : []));
+  const clips = subjectClips(db, subject);
   // The engine with headScale (the default) takes the app's height convention and converts it
   // (dbConventionHeight); without it, the height is used as it is, in the database's convention.
   const height = convention === 'app' ? appConventionHeight(db, metaHeight, clips) : metaHeight;

@@ -8,7 +8,7 @@ import { createEngine } from '../src/engine/session.ts';
 import { clipInputFrame, clipWorldPose } from '../src/engine/replay.ts';
 import { IkSolver, wristsFromArmSpan } from '../src/engine/ik/index.ts';
 import { J, JOINT_COUNT, PARENTS, POSE_FLOATS } from '../src/engine/skeleton.ts';
-import { dbConventionHeight, HEAD_JOINT_BELOW_HEIGHT, relativeBoneLengths, standingHeadRatio } from '../src/engine/retarget.ts';
+import { dbConventionHeight, HEAD_JOINT_BELOW_HEIGHT, relativeBoneLengths, standingHeadRatio, subjectClips } from '../src/engine/retarget.ts';
 import {
   IN_HEAD_POS, IN_HEAD_QUAT, IN_LEFT_POS, IN_LEFT_TRACKED, IN_RIGHT_POS, IN_RIGHT_TRACKED, IN_TIME, INPUT_FLOATS,
 } from '../src/engine/types.ts';
@@ -91,7 +91,7 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     const clip = 0;
     const c = db.meta.clips[clip];
     keepOwnSubject(engine, db, clip);
-    const own = db.meta.clips.flatMap((x, i) => (x.subject === c.subject ? [i] : []));
+    const own = subjectClips(db, c.subject);
     const meta = db.meta.subjects[c.subject].height;
     // The app's height whose database-convention height is exactly the subject's META height.
     const appHeight = standingHeadRatio(db, own) * meta + HEAD_JOINT_BELOW_HEIGHT;
@@ -194,7 +194,7 @@ describe.skipIf(!haveDbs)('accentuation pipeline on the shipped databases', () =
     engine.keepWindows(keep);
     const height = 1.6;
     engine.setBody({ height, armSpan: 0 });
-    const clips = db.meta.clips.flatMap((c, i) => (c.subject === 1 ? [i] : []));
+    const clips = subjectClips(db, 1);
     const want = relativeBoneLengths(db, clips);
     const all = relativeBoneLengths(db);
     const input = new Float64Array(INPUT_FLOATS), out = new Float32Array(POSE_FLOATS);

@@ -150,13 +150,13 @@ describe('charts', () => {
 describe('the held-out user calibration', () => {
   it("is the subject's height and the arm span its T-pose would measure: its own chest-to-wrist chain, both sides", async () => {
     const { userBody } = await import('../eval/runner.ts');
-    const { dbConventionHeight, relativeBoneLengths, standingHeadRatio } = await import('../src/engine/retarget.ts');
+    const { dbConventionHeight, relativeBoneLengths, standingHeadRatio, subjectClips } = await import('../src/engine/retarget.ts');
     const { wristsFromArmSpan } = await import('../src/engine/ik/calibration.ts');
     const { J } = await import('../src/engine/skeleton.ts');
     const db = loadDatabase(join(__dirname, '..', 'public', 'motiondb', 'basketball.cmdb')).db;
     for (const subject of [0, 1]) {
       const h = db.meta.subjects[subject].height;
-      const clips = db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : []));
+      const clips = subjectClips(db, subject);
       const r = relativeBoneLengths(db, clips);
       const chain = [J.leftShoulder, J.leftUpperArm, J.leftLowerArm, J.leftHand, J.rightShoulder, J.rightUpperArm, J.rightLowerArm, J.rightHand];
       // In the database's convention (the engine with headScale off): the META height as it is.

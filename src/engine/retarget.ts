@@ -126,6 +126,11 @@ export function dbConventionHeight(height: number, headRatio: number): number {
   return headRatio > 0.5 && headRatio < 1 && head > 0.3 ? head / headRatio : height;
 }
 
+/** The clips of one of the database's subjects (META subject index), in clip order. */
+export function subjectClips(db: MotionDatabase, subject: number): number[] {
+  return db.meta.clips.flatMap((c, i) => (c.subject === subject ? [i] : []));
+}
+
 /**
  * The height the app would calibrate (ik/calibration.ts: the standing head joint + HEAD_JOINT_BELOW_HEIGHT) for a
  * database subject of database-convention height `height` whose clips are `clips`: its own standing head joint
