@@ -10,12 +10,13 @@
 // - a lock point: when contact starts and the foot has moved slower than `footLockSpeed` for two frames (not on
 //   the frame the pose stops it dead, whose jerk the lock-in would inherit), the point where the foot is coming
 //   to rest (its position plus a third of a blend time of its velocity, so it decelerates onto the point
-//   monotonically); while locked the ankle's
-//   world position is held there and the leg is re-solved by the engine's two-bone IK, the knee bending
-//   towards the pose's knee; the toes keep the direction they had when the foot landed;
+//   monotonically); while locked the ankle's world position is held there and the leg is re-solved by the
+//   engine's two-bone IK, the knee bending towards the pose's knee; the toes keep the direction they had when
+//   the foot landed;
 // - release when contact ends, when the lock point is further than `footReleaseDistance` from where the pose
 //   wants the foot — less the room the blend back needs for the pose foot's speed, so the released foot keeps
-//   its velocity continuous without straying further than that distance —, when the leg cannot reach it (the hip, lowered by the largest hip drop, further from it
+//   its velocity continuous without straying further than that distance —, when the leg cannot reach it (the
+//   hip, lowered by the largest hip drop, further from it
 //   than `footReleaseReach` × thigh + shin: IK would otherwise leave the ankle short, dragged by the hip),
 //   when the head moves faster than `footReleaseSpeed` or turns faster than `footReleaseTurn` (a step, a
 //   spin), or when the lock is switched off;
